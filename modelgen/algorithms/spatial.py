@@ -1,0 +1,95 @@
+"""3-D helpers on CasADi SX: rotations, placements, composite rigid-body inertia.
+
+A placement is (R, p): ``x_parent = R · x_child + p``. Vectors are 3×1 SX, matrices 3×3 SX.
+Constant coefficients are folded while building so that zero terms never reach the graph.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from modelgen.spec.rotation import rpy_entries
+
+
+def sx3(values) -> ca.SX:
+    return ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in values])
+
+
+def skew(v: ca.SX) -> ca.SX:
+    return ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
+
+
+def cross(a: ca.SX, b: ca.SX) -> ca.SX:
+    return ca.vertcat(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def rpy_rotation(rpy) -> ca.SX:
+    """Rz(yaw)·Ry(pitch)·Rx(roll); float angles give a constant matrix."""
+    if all(isinstance(a, (int, float)) for a in rpy):
+        import math
+        return ca.SX(rpy_entries(*rpy, sin=math.sin, cos=math.cos))
+    e = rpy_entries(*[ca.SX(a) if isinstance(a, (int, float)) else a for a in rpy], sin=ca.sin, cos=ca.cos)
+    return ca.vertcat(*[ca.horzcat(*row) for row in e])
+
+
+def axis_rotation(axis: tuple[float, float, float], angle: ca.SX) -> ca.SX:
+    """Rodrigues: R_ij = a_i a_j + (δ_ij − a_i a_j) cos θ + [a]×_ij sin θ, folded per entry."""
+    c, s = ca.cos(angle), ca.sin(angle)
+    a = axis
+    sk = ((0.0, -a[2], a[1]), (a[2], 0.0, -a[0]), (-a[1], a[0], 0.0))
+    rows = []
+    for i in range(3):
+        row = []
+        for j in range(3):
+            u = a[i] * a[j]
+            v = (1.0 if i == j else 0.0) - u
+            terms = [t for t in (_coef(u, None), _coef(v, c), _coef(sk[i][j], s)) if t is not None]
+            row.append(sum(terms[1:], terms[0]) if terms else ca.SX(0))
+        rows.append(ca.horzcat(*row))
+    return ca.vertcat(*rows)
+
+
+def _coef(k: float, x):
+    if abs(k) < 1e-15:
+        return None
+    if x is None:
+        return ca.SX(k)
+    return x if k == 1.0 else (-x if k == -1.0 else k * x)
+
+
+def compose(a, b):
+    """Placement a∘b = (Ra Rb, Ra pb + pa)."""
+    return ca.mtimes(a[0], b[0]), ca.mtimes(a[0], b[1]) + a[1]
+
+
+def scaled_axis(axis, x: ca.SX) -> ca.SX:
+    return sx3([0.0 if k == 0.0 else (x if k == 1.0 else k * x) for k in axis])
+
+
+def dot_axis(axis, v: ca.SX) -> ca.SX:
+    """aᵀ v for a constant axis a, skipping zero components."""
+    terms = [v[i] if k == 1.0 else k * v[i] for i, k in enumerate(axis) if k != 0.0]
+    return sum(terms[1:], terms[0])
+
+
+def origin_inertia(mass, com: ca.SX, inertia_com: ca.SX) -> tuple:
+    """Rigid-body inertia about the link origin: (m, h = m c, I_o = I_c + m (cᵀc 1 − c cᵀ))."""
+    h = mass * com
+    io = inertia_com + mass * (ca.mtimes(com.T, com) * ca.SX.eye(3) - ca.mtimes(com, com.T))
+    return mass, h, io
+
+
+def transform_inertia(placement, body: tuple) -> tuple:
+    """Express (m, h, I_o) of a child in its parent frame through placement (R, p):
+    h' = R h + m p;  I' = R I Rᵀ + m(pᵀp 1 − p pᵀ) + 2(pᵀRh) 1 − p (Rh)ᵀ − (Rh) pᵀ."""
+    rot, p = placement
+    m, h, io = body
+    rh = ca.mtimes(rot, h)
+    eye = ca.SX.eye(3)
+    i_new = (ca.mtimes(ca.mtimes(rot, io), rot.T) + m * (ca.mtimes(p.T, p) * eye - ca.mtimes(p, p.T))
+             + 2 * ca.mtimes(p.T, rh) * eye - ca.mtimes(p, rh.T) - ca.mtimes(rh, p.T))
+    return m, rh + m * p, i_new
+
+
+def add_inertia(a: tuple, b: tuple) -> tuple:
+    return a[0] + b[0], a[1] + b[1], a[2] + b[2]

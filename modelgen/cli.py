@@ -1,0 +1,75 @@
+"""Command line: ``modelgen build | verify | show | experiment``. Thin: it parses and reports."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from modelgen.errors import ModelgenError
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="modelgen", description="Robot specs to verified dynamics and generated code.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="build generated packages (default: every specs/*.yaml into generated/)")
+    b.add_argument("specs", nargs="*", type=Path, help="spec files (default: specs/*.yaml)")
+    b.add_argument("--out", type=Path, default=Path("generated"), help="output folder (default: generated/)")
+    b.add_argument("--no-verify", action="store_true", help="skip the Pinocchio gate (not recommended)")
+    b.add_argument("--force", action="store_true", help="rebuild even when up to date")
+    v = sub.add_parser("verify", help="compare a spec's model with Pinocchio and print the error table")
+    v.add_argument("spec", type=Path)
+    v.add_argument("--states", type=int, default=20, help="random states to compare (default 20)")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "build":
+            return _build(args)
+        if args.command == "verify":
+            return _verify(args)
+    except ModelgenError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted; previous output kept", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _build(args) -> int:
+    from modelgen.build import build, default_specs
+    specs = args.specs or default_specs()
+    if not specs:
+        print("error: no specs given and none found in specs/*.yaml", file=sys.stderr)
+        return 2
+    for s in specs:
+        if not s.is_file():
+            print(f"error: {s}: no such spec file", file=sys.stderr)
+            return 2
+    res = build(specs, args.out, verify=not args.no_verify, force=args.force)
+    print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed)}")
+    if res.spec_errors:
+        return 2
+    return 1 if res.failed else 0
+
+
+def _verify(args) -> int:
+    import tempfile
+    from modelgen.build import build, import_staged, shown_path
+    from modelgen.crosscheck.verify import error_table, verify_package
+    from modelgen.spec.load import load_spec
+    spec = load_spec(args.spec, shown_path(args.spec))
+    with tempfile.TemporaryDirectory() as tmp:
+        res = build([args.spec], Path(tmp), verify=False, log=lambda m: None)
+        if res.failed:
+            raise ModelgenError(next(iter(res.failed.values())))
+        errors = verify_package(import_staged(Path(tmp), spec.name), spec, n_states=args.states)
+    print(error_table(errors))
+    return 0 if all(e <= 1e-9 for e in errors.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""Text of ``generated/_support.py``: argument checking and single/batch dispatch shared by
+every generated package (NumPy only; no modelgen, SymPy or CasADi at run time)."""
+
+SUPPORT = '''"""Argument checks and single-state/batch dispatch for the generated model packages.
+
+DO NOT EDIT: written by modelgen.
+"""
+
+import numpy as _np
+
+
+def _array(x, n, name):
+    a = _np.asarray(x, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != n:
+        got = "a scalar" if a.ndim == 0 else a.shape[-1]
+        raise ValueError(f"{name}: expected last dimension {n}, got {got} (shape {a.shape})")
+    return a
+
+
+def call(single, batch, *args):
+    """Evaluate a kernel on ``args`` = ((value, size, name), ...).
+
+    All 1-D: the single-state kernel on Python floats (fast); otherwise the batched kernel,
+    broadcast over the leading dimensions. Non-finite input takes the batched path, which
+    propagates NaN and inf instead of raising.
+    """
+    arrays = [_array(v, n, name) for v, n, name in args]
+    if all(a.ndim == 1 for a in arrays):
+        try:
+            return single(*[a.tolist() for a in arrays])
+        except (ValueError, OverflowError, ZeroDivisionError):
+            pass
+    lead = _np.broadcast_shapes(*[a.shape[:-1] for a in arrays])
+    return batch(lead, *arrays)
+
+
+def select(table, frame, what):
+    try:
+        return table[frame]
+    except KeyError:
+        raise ValueError(f"unknown frame {frame!r} for {what}; known frames: {', '.join(sorted(table))}") from None
+'''

@@ -1,0 +1,1 @@
+"""Independent reference: every generated kernel is compared with Pinocchio."""

@@ -1,0 +1,53 @@
+"""Errors a user can act on.
+
+Every spec error reads ``file:line key.path=value: reason`` so that an editor can jump
+to the culprit. The CLI prints ``str(error)`` and exits 2 without a traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+from typing import Iterable
+
+
+class ModelgenError(Exception):
+    """Base class of the errors the CLI reports without a traceback."""
+
+
+class SpecError(ModelgenError):
+    """A spec (YAML or URDF) that cannot be turned into a model.
+
+    Parameters
+    ----------
+    file : path of the spec as given by the user
+    line : 1-based line of the offending key, or None when unknown
+    path : key path such as ``joints[1].link.mass``
+    value : the offending value (printed with ``=``), or None
+    reason : what is wrong and what was expected
+    """
+
+    def __init__(self, file: str, line: int | None, path: str, value, reason: str):
+        self.file, self.line, self.path, self.value, self.reason = file, line, path, value, reason
+        where = f"{file}:{line}" if line else f"{file}"
+        key = path or "<root>"
+        shown = "" if value is None else f"={_short(value)}"
+        super().__init__(f"{where} {key}{shown}: {reason}")
+
+
+class VerificationError(ModelgenError):
+    """The generated model disagrees with the independent (Pinocchio) computation."""
+
+
+class BuildError(ModelgenError):
+    """A build step failed; the previous output is untouched."""
+
+
+def _short(value) -> str:
+    text = repr(value) if not isinstance(value, str) else value
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """Return ``' (did you mean 'x'?)'`` for the closest choice, or ``''``."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""

@@ -1,0 +1,65 @@
+"""Derive every kernel of a spec once, as IR routines (the one derivation all printers share).
+
+The work is split into kernel families (one module each under ``modelgen/model/families/``);
+each family reads the shared :class:`DerivationContext` and adds routines. To add kernels,
+write a family and list it in :data:`FAMILIES`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from modelgen.algorithms.friction import friction_torque
+from modelgen.algorithms.inverse_dynamics import inverse_dynamics
+from modelgen.algorithms.kinematics import link_placements, world_placements
+from modelgen.algorithms.lagrangian import coriolis_matrix, gravity_vector
+from modelgen.algorithms.mass_matrix import mass_matrix
+from modelgen.ir import Routine
+from modelgen.model.context import DerivationContext
+from modelgen.model.coordinates import CoordinateSet, coordinate_sets
+from modelgen.model.families import dynamics, parameter_tables
+from modelgen.model.symbols import make_symbols
+from modelgen.model.tree import Tree, build_tree
+from modelgen.spec.types import RobotSpec
+
+FAMILIES = [dynamics.emit, parameter_tables.emit]
+
+
+@dataclass
+class DerivedModel:
+    spec: RobotSpec
+    tree: Tree
+    coordinates: list[CoordinateSet]
+    routines: list[Routine] = field(default_factory=list)
+    frame_kernels: dict[str, str] = field(default_factory=dict)  # frame name -> kernel stem
+    info: dict = field(default_factory=dict)  # extra manifest entries from families
+
+
+def kernel_stem(frame: str) -> str:
+    return re.sub(r"\W", "_", frame)
+
+
+def derive(spec: RobotSpec, progress=None) -> DerivedModel:
+    """Derive all routines of ``spec``; ``progress(kernel_name)`` is told of each kernel."""
+    tree = build_tree(spec)
+    sym = make_symbols(tree)
+    frames = {f: kernel_stem(f) for f in tree.frames}
+    if len(set(frames.values())) != len(frames):
+        raise ValueError("two frame names map to the same kernel name; rename one")
+    local = link_placements(tree, sym, sym.q)
+    ctx = DerivationContext(spec, tree, sym, coordinate_sets(tree), frames, local,
+                            world_placements(tree, local), progress=progress)
+    ctx.full["M"] = mass_matrix(tree, sym, local)
+    ctx.full["C"] = coriolis_matrix(ctx.full["M"], sym.q, sym.qd)
+    ctx.full["G"] = gravity_vector(tree, sym, ctx.world, sym.q)
+    ctx.full["tau"] = inverse_dynamics(tree, sym, local, sym.qd, sym.qdd)
+    ctx.full["friction"] = friction_torque([b.joint.friction for b in tree.bodies if b.coordinate is not None],
+                                           sym, sym.qd)
+    model = DerivedModel(spec, tree, ctx.coordinates, frame_kernels=frames)
+    for family in FAMILIES:
+        info = family(ctx)
+        if info:
+            model.info.update(info)
+    model.routines = ctx.routines
+    return model

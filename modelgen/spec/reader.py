@@ -1,0 +1,87 @@
+"""Typed access to parsed spec data that raises :class:`SpecError` with file, line and key path."""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+from modelgen.errors import SpecError, did_you_mean
+from modelgen.spec.expr import Value, parse_expr
+from modelgen.spec.yaml_lines import LineMap
+
+
+class Reader:
+    """Reads one spec file; every failure names ``file:line key.path=value``."""
+
+    def __init__(self, file: str, lines: LineMap | None = None):
+        self.file = file
+        self.lines = lines or LineMap()
+        self.params: dict[str, float] = {}
+
+    def fail(self, path: str, value, reason: str):
+        raise SpecError(self.file, self.lines.line(path), path, value, reason)
+
+    def mapping(self, data, path: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict:
+        if not isinstance(data, dict):
+            self.fail(path, data, f"expected a mapping with keys {', '.join(allowed)}")
+        for key in data:
+            if key not in allowed:
+                self.fail(_join(path, key), None, f"unknown key '{key}'{did_you_mean(key, allowed)}; "
+                          f"allowed: {', '.join(allowed)}")
+        for key in required:
+            if key not in data:
+                self.fail(path, None, f"missing required key '{key}'")
+        return data
+
+    def sequence(self, data, path: str) -> list:
+        if not isinstance(data, list):
+            self.fail(path, data, "expected a list")
+        return data
+
+    def name(self, data, path: str) -> str:
+        if not isinstance(data, str) or not data.strip() or any(c.isspace() for c in data):
+            self.fail(path, data, "expected a non-empty name without spaces")
+        return data
+
+    def identifier(self, data, path: str) -> str:
+        if not isinstance(data, str) or not data.isidentifier():
+            self.fail(path, data, "expected an identifier (letters, digits, underscore; not starting with a digit)")
+        return data
+
+    def number(self, data, path: str) -> float:
+        """A plain number (no parameters allowed)."""
+        if isinstance(data, bool) or not isinstance(data, (int, float)) or not math.isfinite(data):
+            self.fail(path, data, "expected a finite number")
+        return float(data)
+
+    def value(self, data, path: str) -> Value:
+        """A number, a parameter name or a formula of parameters."""
+        if isinstance(data, bool):
+            self.fail(path, data, "expected a number or a parameter formula")
+        if isinstance(data, (int, float)):
+            return self.number(data, path)
+        if isinstance(data, str):
+            try:
+                return parse_expr(data, self.params)
+            except ValueError as exc:
+                self.fail(path, data, str(exc))
+        self.fail(path, data, "expected a number or a parameter formula")
+
+    def vector(self, data, path: str, n: int, numeric: bool = False) -> tuple:
+        if not isinstance(data, list) or len(data) != n:
+            self.fail(path, data, f"expected a list of {n} numbers")
+        read = self.number if numeric else self.value
+        return tuple(read(x, f"{path}[{i}]") for i, x in enumerate(data))
+
+    def matrix(self, data, path: str, rows: int, cols: int) -> tuple[tuple[float, ...], ...]:
+        if not isinstance(data, list) or len(data) != rows:
+            self.fail(path, data, f"expected a {rows}x{cols} matrix (list of {rows} rows)")
+        return tuple(self.vector(r, f"{path}[{i}]", cols, numeric=True) for i, r in enumerate(data))
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def default_env(params: Mapping[str, float]) -> dict[str, float]:
+    return dict(params)
