@@ -20,6 +20,10 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="compare a spec's model with Pinocchio and print the error table")
     v.add_argument("spec", type=Path)
     v.add_argument("--states", type=int, default=20, help="random states to compare (default 20)")
+    e = sub.add_parser("experiment", help="run a paper experiment in simulation, write NAME.json, NAME.md, plots")
+    e.add_argument("name", help="experiment name (see 'modelgen experiment --list')", nargs="?")
+    e.add_argument("--out", type=Path, default=Path("out/experiments"), help="output folder (default out/experiments)")
+    e.add_argument("--list", action="store_true", help="list the experiments")
     return ap
 
 
@@ -30,6 +34,8 @@ def main(argv: list[str] | None = None) -> int:
             return _build(args)
         if args.command == "verify":
             return _verify(args)
+        if args.command == "experiment":
+            return _experiment(args)
     except ModelgenError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -69,6 +75,16 @@ def _verify(args) -> int:
         errors = verify_package(import_staged(Path(tmp), spec.name), spec, n_states=args.states)
     print(error_table(errors))
     return 0 if all(e <= 1e-9 for e in errors.values()) else 1
+
+
+def _experiment(args) -> int:
+    from modelgen.experiments import names, run_experiment
+    if args.list or not args.name:
+        print("\n".join(names()) or "(no experiments registered)")
+        return 0 if args.list else 2
+    run_experiment(args.name, args.out)
+    print(f"wrote {args.out / (args.name + '.json')} and {args.out / (args.name + '.md')}")
+    return 0
 
 
 if __name__ == "__main__":
