@@ -1,0 +1,1 @@
+"""Controllers, one file each; all follow :class:`runtime.sim.api.Controller`."""

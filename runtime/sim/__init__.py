@@ -1,0 +1,1 @@
+"""Simulator for verification: plants, friction, sensors, integrators, logs."""
