@@ -1,0 +1,211 @@
+"""Viscous + Coulomb + static friction with exact sticking (a per-step switching model).
+
+Friction acts on *elements*: element e has a velocity v_e = a_eᵀ v (a_e a row of the (m, n)
+map ``A`` on the plant's velocity vector v: a joint, a motor, a tendon) and exerts the
+generalized force a_e f_e on the left-hand side of M v̇ + h + Aᵀ f = τ (it opposes motion).
+
+How sticking is exact (Karnopp's switching model, decided once per physics step and held over
+the integrator's stages, so RK4 never sees a discontinuity inside a step):
+
+1. At the start of a step every element with |v_e| ≤ ``v_stick`` is a stick candidate. The
+   candidates are held by the constraint a_eᵀ v̇ = 0; the holding forces f come from the KKT
+   system  [M Aₛᵀ; Aₛ 0] [v̇; f] = [rhs; 0].  A candidate whose |f_e| exceeds its static level
+   breaks away (the worst one first, then the others are re-checked); it then slides in the
+   direction sign(f_e) of the load with the Coulomb level.
+2. During the step a sliding element feels f_e = viscous·v_e + coulomb·s_e with the direction
+   s_e frozen at the step start; a stuck element feels the constraint force (v_e stays 0
+   exactly, so a stuck joint does not drift at all).
+3. At the end of the step a sliding element whose velocity reached zero or reversed
+   (s_e·v_e ≤ 0) is stopped: v is projected onto a_eᵀ v = 0 with the inertia-weighted
+   projection v ← v − M⁻¹Aₖᵀ(Aₖ M⁻¹ Aₖᵀ)⁻¹Aₖ v (a plastic friction impulse), and the element is
+   a stick candidate at the next step.
+
+The price of the per-step decision: a stick–slip transition is resolved to one physics step.
+``smooth=eps`` replaces all of this with the smooth law coulomb·tanh(v_e/eps) (documented
+option for comparisons; it creeps under a sub-static load).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Friction:
+    """Friction elements on a plant's velocity vector.
+
+    Parameters
+    ----------
+    maps : (m, n) array. Row e maps the plant velocity v (n,) to element velocity v_e.
+    params : (m, 3) array [viscous N·m·s/rad, Coulomb N·m, static N·m] (static < Coulomb is
+        raised to Coulomb).
+    names : m element names (for logs and messages).
+    v_stick : velocity below which an element at a step start may stick [rad/s].
+    smooth : None (exact sticking) or eps [rad/s] for coulomb·tanh(v/eps), no sticking.
+    """
+
+    def __init__(self, maps, params, names=None, v_stick: float = 1e-9, smooth: float | None = None):
+        self.A = np.atleast_2d(np.asarray(maps, dtype=float))
+        P = np.atleast_2d(np.asarray(params, dtype=float))
+        if P.shape != (self.A.shape[0], 3):
+            raise ValueError(f"friction params: expected shape ({self.A.shape[0]}, 3), got {P.shape}")
+        if np.any(P < 0) or not np.all(np.isfinite(P)):
+            raise ValueError(f"friction params must be finite and >= 0, got {P.tolist()}")
+        if smooth is not None and not smooth > 0:
+            raise ValueError(f"friction smooth={smooth!r}: must be > 0 (or None for exact sticking)")
+        self.viscous, self.coulomb = P[:, 0].copy(), P[:, 1].copy()
+        self.static = np.maximum(P[:, 2], P[:, 1])
+        self.names = list(names) if names is not None else [f"e{i}" for i in range(len(P))]
+        self.v_stick, self.smooth = float(v_stick), smooth
+        self.identity_cols = self._identity_columns()
+        self.reset()
+
+    def _identity_columns(self):
+        """Column index per element when the rows are distinct unit vectors (fast path)."""
+        A = self.A
+        if np.all((A == 0) | (A == 1)) and np.all(A.sum(axis=1) == 1):
+            cols = A.argmax(axis=1)
+            if len(set(cols.tolist())) == len(cols):
+                return cols
+        return None
+
+    @property
+    def m(self) -> int:
+        return self.A.shape[0]
+
+    def reset(self) -> None:
+        self.stuck = np.zeros(self.m, dtype=bool)
+        self.direction = np.zeros(self.m)
+        self.hold = np.zeros(self.m)  # holding force of stuck elements at the last step start
+
+    # -- per step ---------------------------------------------------------------------------
+    def begin_step(self, v, M, rhs):
+        """Decide stick/slip for this step. v (n,) velocity, M (n, n) mass, rhs (n,) all
+        forces except friction [N·m]. Returns v̇ at this state (n,) for reuse by the
+        integrator's first stage."""
+        if self.smooth is not None or self.m == 0:
+            return np.linalg.solve(M, rhs - self.force(v))
+        ve = self.A @ v
+        cand = np.abs(ve) <= self.v_stick
+        self.direction = np.sign(ve)
+        self.stuck = cand
+        self.hold = np.zeros(self.m)
+        while True:
+            r = rhs - self._slide_force(v, ~cand)
+            if not cand.any():
+                return np.linalg.solve(M, r)
+            a, f = self._held(M, r, cand)
+            ratio = np.where(cand, np.abs(f) / np.maximum(self.static, 1e-300), 0.0)
+            worst = int(np.argmax(ratio))
+            if ratio[worst] <= 1.0:
+                self.hold = f
+                return a
+            cand = cand.copy()
+            cand[worst] = False
+            self.direction[worst] = np.sign(f[worst])
+            self.stuck = cand
+
+    def _slide_force(self, v, sliding):
+        cols = self.identity_cols
+        ve = v[cols] if cols is not None else self.A @ v
+        if self.smooth is not None:
+            fe = self.viscous * ve + self.coulomb * np.tanh(ve / self.smooth)
+        else:
+            fe = (self.viscous * ve + self.coulomb * self.direction) * sliding
+        if cols is not None:
+            out = np.zeros(len(v))
+            out[cols] = fe
+            return out
+        return self.A.T @ fe
+
+    def force(self, v) -> np.ndarray:
+        """Generalized friction force of the sliding elements (n,), left-hand side [N·m]."""
+        if self.m == 0:
+            return np.zeros_like(v)
+        return self._slide_force(v, ~self.stuck)
+
+    def _held(self, M, rhs, stuck):
+        """v̇ and element forces f (m,) with the ``stuck`` elements held: M v̇ + Aₛᵀ f = rhs,
+        Aₛ v̇ = 0."""
+        f = np.zeros(self.m)
+        n = M.shape[0]
+        if self.identity_cols is not None:
+            sc = self.identity_cols[stuck]
+            free = np.ones(n, dtype=bool)
+            free[sc] = False
+            a = np.zeros(n)
+            if free.any():
+                a[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
+            f[stuck] = rhs[sc] - M[sc] @ a
+            return a, f
+        As = self.A[stuck]
+        k = As.shape[0]
+        K = np.zeros((n + k, n + k))
+        K[:n, :n], K[:n, n:], K[n:, :n] = M, As.T, As
+        sol = _solve(K, np.concatenate([rhs, np.zeros(k)]))
+        f[stuck] = sol[n:]
+        return sol[:n], f
+
+    def accel(self, M, rhs) -> np.ndarray:
+        """v̇ from M v̇ = rhs − Aₛᵀ f with the stuck elements held (aₑᵀ v̇ = 0).
+        rhs includes the sliding friction already (rhs = τ − h − force(v))."""
+        if not self.stuck.any():
+            return np.linalg.solve(M, rhs)
+        return self._held(M, rhs, self.stuck)[0]
+
+    def end_step(self, v, M) -> np.ndarray:
+        """Stop sliding elements whose velocity reached zero or reversed; returns the new v.
+        M: (n, n) mass or a callable returning it (only needed for non-unit maps)."""
+        if self.smooth is not None or self.m == 0:
+            return v
+        ve = self.A @ v
+        stop = (~self.stuck & (self.direction * ve <= 0)) | self.stuck
+        if not stop.any():
+            return v
+        if self.identity_cols is not None:
+            v = v.copy()
+            v[self.identity_cols[stop]] = 0.0
+            return v
+        Ak = self.A[stop]
+        MiAt = np.linalg.solve(M() if callable(M) else M, Ak.T)
+        lam = _solve(Ak @ MiAt, Ak @ v)
+        return v - MiAt @ lam
+
+
+def _solve(K, b):
+    try:
+        return np.linalg.solve(K, b)
+    except np.linalg.LinAlgError:  # dependent constraint rows: least-squares forces
+        return np.linalg.lstsq(K, b, rcond=None)[0]
+
+
+def elements_for(model, space: str, p, which=("joint", "motor")):
+    """Friction elements of a generated model in coordinate ``space`` ('joint', 'reduced',
+    'drive'): rows of the velocity maps and [viscous, Coulomb, static] (nonzero ones only).
+
+    Joint friction (friction_params, per joint of the full chain) acts on q̇_joint = T v with
+    T = I (joint), REDUCTION_MAP (reduced), REDUCTION_MAP·ACTUATION⁻¹ (drive); motor friction
+    (motor_friction_params, per drive coordinate) on θ̇ = S v with S = ACTUATION (reduced),
+    I (drive).
+    """
+    rows, params, names = [], [], []
+    R = getattr(model, "REDUCTION_MAP", None)
+    A = getattr(model, "ACTUATION", None)
+    if "joint" in which:
+        T = {"joint": np.eye(model.NQ),
+             "reduced": R if R is not None else np.eye(model.NQ),
+             "drive": (R if R is not None else np.eye(model.NQ)) @ np.linalg.inv(A) if A is not None else None}[space]
+        Pj = np.asarray(model.friction_params(p))
+        for j in range(model.NQ):
+            if np.any(Pj[j] > 0):
+                rows.append(T[j]); params.append(Pj[j]); names.append(model.JOINT_NAMES[j])
+    if "motor" in which and hasattr(model, "motor_friction_params"):
+        S = {"reduced": A, "drive": np.eye(model.NQ_DRIVE)}.get(space)
+        Pm = np.asarray(model.motor_friction_params(p))
+        for i in range(Pm.shape[0]):
+            if np.any(Pm[i] > 0):
+                if S is None:
+                    raise ValueError(f"motor friction on {model.MOTOR_NAMES[i]!r} needs space='reduced' or 'drive', got {space!r}")
+                rows.append(S[i]); params.append(Pm[i]); names.append(model.MOTOR_NAMES[i])
+    n = {"joint": model.NQ, "reduced": getattr(model, "NQ_REDUCED", model.NQ),
+         "drive": getattr(model, "NQ_DRIVE", model.NQ)}[space]
+    return np.array(rows).reshape(-1, n), np.array(params).reshape(-1, 3), names

@@ -1,0 +1,314 @@
+"""Rigid plants assembled from a generated model: one robot, or several robots of one model.
+
+Every plant is second order: positions x (n,) and velocities v (n,) with
+
+    M(x) v̇ + h(x, v) + Aᵀ f_friction = u_gen + Jᵀ F_contact + τ_ext
+
+and offers the same small interface to the integrators (``integrators.py``):
+
+- ``begin_step(x, v, u)``: decide friction stick/slip (``friction.py``) at the step start;
+- ``accel(x, v, u)``: v̇ for RK4 stages; ``implicit_accel(x, v, u, h)``: v̇ of the linearly
+  implicit (semi-implicit) Euler step, stiff contact springs treated implicitly;
+- ``end_step(x, v)``: friction stops and the contact anchor; returns the new v;
+- ``outputs(x, v)``: true signals in the controller's space ('q', 'qd', extras);
+- ``signals(x, v)``: internal signals for the log.
+
+All dynamics come from the generated kernels (M, tau, G, fk, jacobian in joint, ``_reduced`` or
+``_drive`` coordinates): h = tau(x, v, 0) = C v + G. The M v̇ = rhs solve uses the generated
+``forward_dynamics`` when the package has it (checked against the solve once at construction),
+otherwise numpy.linalg.solve on the generated M.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .contact import Contact
+from .friction import Friction, elements_for
+
+_SUFFIX = {"joint": "", "reduced": "_reduced", "drive": "_drive"}
+
+
+def kernels(model, space: str):
+    """The generated functions of ``model`` in coordinate ``space``, as a dict."""
+    if space not in _SUFFIX:
+        raise ValueError(f"space={space!r}: expected one of {sorted(_SUFFIX)}")
+    s = _SUFFIX[space]
+    if not hasattr(model, "M" + s):
+        raise ValueError(f"model {model.NAME} has no {space} coordinates (no M{s})")
+    k = {name: getattr(model, name + s) for name in ("M", "tau", "G", "fk", "jacobian")}
+    k["fd"] = getattr(model, "forward_dynamics" + s, None)
+    k["n"] = {"joint": model.NQ, "reduced": getattr(model, "NQ_REDUCED", None),
+              "drive": getattr(model, "NQ_DRIVE", None)}[space]
+    k["names"] = {"joint": model.JOINT_NAMES, "reduced": getattr(model, "REDUCED_NAMES", None),
+                  "drive": getattr(model, "MOTOR_NAMES", None)}[space]
+    return k
+
+
+def _checked_fd(fd, M_fn, tau_fn, n, p):
+    """The generated forward_dynamics(q, qd, tau, p) if present and equal to the M-solve at a
+    test state, else None (so a different signature never silently changes the physics)."""
+    if fd is None:
+        return None
+    rng = np.random.default_rng(0)
+    q, v, t = rng.normal(size=n), rng.normal(size=n), rng.normal(size=n)
+    try:
+        a = np.asarray(fd(q, v, t, p))
+    except Exception:
+        return None
+    ref = np.linalg.solve(M_fn(q, p), t - tau_fn(q, v, np.zeros(n), p))
+    return fd if a.shape == (n,) and np.allclose(a, ref, rtol=1e-9, atol=1e-12) else None
+
+
+def make_friction(model, space, p, friction, n):
+    """friction='model' (the generated tables), None/False (off), a Friction, or a dict
+    {'maps': (m, n), 'params': (m, 3)}."""
+    if friction is None or friction is False:
+        return None
+    if isinstance(friction, Friction):
+        return friction
+    if isinstance(friction, str):
+        if friction != "model":
+            raise ValueError(f"friction={friction!r}: expected 'model', None, a Friction or a dict")
+        maps, params, names = elements_for(model, space, p)
+        return Friction(maps, params, names) if len(names) else None
+    if isinstance(friction, dict):
+        unknown = set(friction) - {"maps", "params", "names", "smooth"}
+        if unknown:
+            raise ValueError(f"friction dict: unknown keys {sorted(unknown)}; expected maps, params, names, smooth")
+        return Friction(friction.get("maps", np.eye(n)), friction["params"], friction.get("names"),
+                        smooth=friction.get("smooth"))
+    raise ValueError(f"friction={friction!r}: expected 'model', None, a Friction or a dict")
+
+
+class RigidPlant:
+    """One rigid robot: M v̇ + C v + G + friction = u + Jᵀ F_contact + tau_ext.
+
+    Parameters
+    ----------
+    model : a generated package (``from generated import seed000_finger``).
+    space : 'joint' (all NQ joints, couplings ignored), 'reduced' (independent joints, coupled
+        ones follow REDUCTION_MAP) or 'drive' (motor coordinates θ = ACTUATION q_ind; the
+        command is then motor torque and τ_joint = ACTUATIONᵀ τ_motor; seed 000).
+    p : parameter vector (model.PARAM_NAMES), default model.P0.
+    friction : 'model' (friction_params / motor_friction_params mapped into ``space``), None,
+        or see :func:`make_friction`.
+    gravity : False drops G (h = tau(x, v, 0) − G(x)).
+    contact : a :class:`Contact` at frame ``frame``, or None.
+    tau_ext : (n,) constant generalized load added to the command [N·m].
+    q0, qd0 : initial state (n,) in ``space``.
+    """
+
+    def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
+                 contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None):
+        self.model, self.space = model, space
+        self.p = np.array(model.P0 if p is None else p, dtype=float)
+        k = kernels(model, space)
+        self.n, self.names = k["n"], list(k["names"])
+        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+        self._fd = _checked_fd(k["fd"], self._M, self._tau, self.n, self.p)
+        self.gravity, self.frame, self.contact = bool(gravity), frame, contact
+        self.friction = make_friction(model, space, self.p, friction, self.n)
+        self.tau_ext = np.zeros(self.n) if tau_ext is None else np.asarray(tau_ext, dtype=float).reshape(self.n)
+        self.q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float).reshape(self.n)
+        self.qd0 = np.zeros(self.n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(self.n)
+        self.nu = self.n
+        self._zero = np.zeros(self.n)
+        self.state_names = [f"q[{s}]" for s in self.names] + [f"qd[{s}]" for s in self.names]
+        self.reset()
+
+    def reset(self) -> None:
+        if self.friction is not None:
+            self.friction.reset()
+        if self.contact is not None:
+            self.contact.reset()
+        self._start = None
+
+    def initial_state(self):
+        return self.q0.copy(), self.qd0.copy()
+
+    # -- dynamics ---------------------------------------------------------------------------
+    def _bias(self, x, v):
+        h = self._tau(x, v, self._zero, self.p)
+        return h if self.gravity else h - self._G(x, self.p)
+
+    def _contact_force(self, x, v):
+        """Generalized contact force Jᵀ F (n,), and F, p, J."""
+        X = self._fk(x, self.p, self.frame)
+        J = self._J(x, self.p, self.frame)[:3]
+        pos = X[:3, 3]
+        F = self.contact.force(pos, J @ v)
+        return J.T @ F, F, pos, J
+
+    def applied(self, x, v, u):
+        """Generalized applied force u + tau_ext + Jᵀ F (n,) [N·m], no friction, no C v + G."""
+        a = u + self.tau_ext
+        if self.contact is not None:
+            a = a + self._contact_force(x, v)[0]
+        return a
+
+    def rhs(self, x, v, u):
+        """All forces except friction: applied − (C v + G) (n,)."""
+        return self.applied(x, v, u) - self._bias(x, v)
+
+    def begin_step(self, x, v, u) -> None:
+        """Evaluate M, C v + G and the applied forces once at the step start, decide friction
+        stick/slip, and keep v̇ for the integrator's first stage."""
+        M, bias, app = self._M(x, self.p), self._bias(x, v), self.applied(x, v, u)
+        self._start = (x, v, M, bias, app, None)
+        if self.friction is not None:
+            self._start = (x, v, M, bias, app, self.friction.begin_step(v, M, app - bias))
+
+    def _at_start(self, x, v):
+        s = self._start
+        return s is not None and s[0] is x and s[1] is v
+
+    def accel(self, x, v, u):
+        if self._at_start(x, v):
+            _, _, M, bias, app, a0 = self._start
+            if a0 is not None:
+                return a0
+            return np.linalg.solve(M, app - bias)
+        a = self.applied(x, v, u)
+        fr = self.friction
+        if fr is not None:
+            a = a - fr.force(v)
+            if fr.stuck.any():
+                return fr.accel(self._M(x, self.p), a - self._bias(x, v))
+        if self._fd is not None:  # generated straight-line M⁻¹(τ − C v − G)
+            return self._fd(x, v, a if self.gravity else a + self._G(x, self.p), self.p)
+        return np.linalg.solve(self._M(x, self.p), a - self._bias(x, v))
+
+    def implicit_accel(self, x, v, u, h):
+        """v̇ of one linearly implicit Euler step: (M + h D + h² K) v̇ = rhs − friction − h K v,
+        with K, D the contact stiffness and damping mapped to coordinates (Jᵀ K J, Jᵀ D J)."""
+        if not self._at_start(x, v):
+            self.begin_step(x, v, u)
+        _, _, M, bias, app, a0 = self._start
+        KD = None
+        if self.contact is not None:
+            X = self._fk(x, self.p, self.frame)
+            J = self._J(x, self.p, self.frame)[:3]
+            KD = self.contact.stiffness_matrices(X[:3, 3])
+        if KD is None:
+            return a0 if a0 is not None else np.linalg.solve(M, app - bias)
+        K, D = J.T @ KD[0] @ J, J.T @ KD[1] @ J
+        r = app - bias - h * (K @ v)
+        Mh = M + h * D + h * h * K
+        if self.friction is not None:
+            return self.friction.accel(Mh, r - self.friction.force(v))
+        return np.linalg.solve(Mh, r)
+
+    def end_step(self, x, v):
+        self._start = None
+        if self.friction is not None:
+            v = self.friction.end_step(v, lambda: self._M(x, self.p))
+        if self.contact is not None:
+            X = self._fk(x, self.p, self.frame)
+            J = self._J(x, self.p, self.frame)[:3]
+            self.contact.end_step(X[:3, 3], J @ v)
+        return v
+
+    # -- what the sensors see ---------------------------------------------------------------
+    def outputs(self, x, v) -> dict:
+        out = {"q": x, "qd": v}
+        if self.contact is not None:
+            out["force"] = -self._contact_force(x, v)[1]  # finger on object [N]
+        return out
+
+    def signals(self, x, v) -> dict:
+        s = {}
+        if self.friction is not None:
+            s["friction_stuck"] = self.friction.stuck.astype(float)
+            s["friction_hold"] = self.friction.hold.copy()
+        if self.contact is not None:
+            s["contact_force"] = self._contact_force(x, v)[1]
+            s["contact_sliding"] = np.array([float(self.contact.sliding)])
+        return s
+
+
+class MultiRigidPlant:
+    """k robots of one model, each with its own parameters and base position (seed 003).
+
+    Positions are stacked robot by robot (x = [q_1, …, q_k], n = k·NQ); the command is (k·NQ,)
+    or (k, NQ) joint torques; ``outputs`` gives q, qd as (k, NQ) and, per robot, the world
+    position of ``frame`` (base + fk) as 'x' (k, 3). One batched M and one batched tau call per
+    evaluation (p broadcast per robot).
+
+    Parameters
+    ----------
+    model : generated package; P : (k, NP) parameters; bases : (k, 3) base positions [m].
+    friction : None or 'model' (each robot's friction_params, exact sticking).
+    """
+
+    def __init__(self, model, P, *, bases=None, q0=None, qd0=None, friction=None, frame="tip"):
+        self.model = model
+        self.P = np.atleast_2d(np.asarray(P, dtype=float))
+        self.k, self.nq = self.P.shape[0], model.NQ
+        if self.P.shape[1] != model.NP:
+            raise ValueError(f"P: expected shape (k, {model.NP}), got {self.P.shape}")
+        self.n = self.nu = self.k * self.nq
+        self.bases = np.zeros((self.k, 3)) if bases is None else np.asarray(bases, dtype=float).reshape(self.k, 3)
+        shp = (self.k, self.nq)
+        self.q0 = np.zeros(shp) if q0 is None else np.asarray(q0, dtype=float).reshape(shp)
+        self.qd0 = np.zeros(shp) if qd0 is None else np.asarray(qd0, dtype=float).reshape(shp)
+        self.frame = frame
+        self.friction = None
+        if friction == "model":
+            Pf = np.asarray(model.friction_params(self.P)).reshape(self.n, 3)
+            if np.any(Pf > 0):
+                self.friction = Friction(np.eye(self.n), Pf)
+        elif friction is not None:
+            raise ValueError(f"friction={friction!r}: expected None or 'model'")
+        self._zero = np.zeros(shp)
+        self.state_names = [f"q{r}[{j}]" for r in range(self.k) for j in model.JOINT_NAMES]
+        self.state_names += [s.replace("q", "qd", 1) for s in self.state_names]
+        self.reset()
+
+    def reset(self) -> None:
+        if self.friction is not None:
+            self.friction.reset()
+
+    def initial_state(self):
+        return self.q0.reshape(-1).copy(), self.qd0.reshape(-1).copy()
+
+    def _Mr(self, x, v, u):
+        q, qd = x.reshape(self.k, self.nq), v.reshape(self.k, self.nq)
+        M = self.model.M(q, self.P)
+        r = np.reshape(u, (self.k, self.nq)) - self.model.tau(q, qd, self._zero, self.P)
+        return M, r
+
+    def _block(self, M):
+        B = np.zeros((self.n, self.n))
+        for i in range(self.k):
+            s = slice(i * self.nq, (i + 1) * self.nq)
+            B[s, s] = M[i]
+        return B
+
+    def begin_step(self, x, v, u) -> None:
+        if self.friction is not None:
+            M, r = self._Mr(x, v, u)
+            self.friction.begin_step(v, self._block(M), r.reshape(-1))
+
+    def accel(self, x, v, u):
+        M, r = self._Mr(x, v, u)
+        if self.friction is not None:
+            r = r.reshape(-1) - self.friction.force(v)
+            return self.friction.accel(self._block(M), r)
+        return np.linalg.solve(M, r[..., None])[..., 0].reshape(-1)
+
+    def implicit_accel(self, x, v, u, h):
+        return self.accel(x, v, u)
+
+    def end_step(self, x, v):
+        if self.friction is not None:
+            v = self.friction.end_step(v, None)
+        return v
+
+    def outputs(self, x, v) -> dict:
+        q = x.reshape(self.k, self.nq)
+        X = self.model.fk(q, self.P, self.frame)
+        return {"q": q, "qd": v.reshape(self.k, self.nq), "x": X[:, :3, 3] + self.bases}
+
+    def signals(self, x, v) -> dict:
+        return {}

@@ -1,0 +1,203 @@
+"""Plants with a transmission between motor and link: elastic (seed 001) and tendon (seed 004).
+
+Both have positions x = [q (n link coordinates), θ (n motor/actuator coordinates)] and a
+block-diagonal mass diag(M(q), J_m); friction elements act on q̇ (joint friction) and θ̇ (motor
+or tendon-path friction) with the exact sticking of ``friction.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .contact import Contact
+from .friction import Friction, elements_for
+from .plants import kernels
+
+
+class _TwoMass:
+    """Shared machinery: subclasses define _coupling(x, v, u) -> (link force, motor force)
+    and _stiff() -> (K, D) (2n, 2n) or None."""
+
+    contact: Contact | None = None
+
+    def _setup(self, model, space, p, gravity, clamp_link, contact, frame, q0, theta0):
+        self.model, self.space = model, space
+        self.p = np.array(model.P0 if p is None else p, dtype=float)
+        k = kernels(model, space)
+        self.n, self.names = k["n"], list(k["names"])
+        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+        self.gravity, self.clamp_link, self.contact, self.frame = bool(gravity), bool(clamp_link), contact, frame
+        n = self.n
+        self.q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).reshape(n)
+        self.theta0 = (self.A @ self.q0) if theta0 is None else np.asarray(theta0, dtype=float).reshape(n)
+        self._zero = np.zeros(n)
+        self.state_names = ([f"q[{s}]" for s in self.names] + [f"theta[{i}]" for i in range(n)])
+        self.state_names += [s.replace("q[", "qd[", 1).replace("theta[", "theta_d[", 1) for s in self.state_names]
+
+    def _make_friction(self, friction, motor_rows, motor_params, motor_names):
+        if friction is None or friction is False:
+            return None
+        if isinstance(friction, Friction):
+            return friction
+        n = self.n
+        jm, jp, jn = elements_for(self.model, self.space, self.p, which=("joint",))
+        rows = [np.concatenate([r, np.zeros(n)]) for r in jm]
+        rows += [np.concatenate([np.zeros(n), r]) for r in motor_rows]
+        params = list(jp) + list(motor_params)
+        return Friction(np.array(rows).reshape(-1, 2 * n), np.array(params).reshape(-1, 3),
+                        list(jn) + list(motor_names)) if rows else None
+
+    def initial_state(self):
+        return np.concatenate([self.q0, self.theta0]), np.zeros(2 * self.n)
+
+    def reset(self) -> None:
+        if self.friction is not None:
+            self.friction.reset()
+        if self.contact is not None:
+            self.contact.reset()
+        self._start = None
+
+    def _contact(self, q, qd):
+        X = self._fk(q, self.p, self.frame)
+        J = self._J(q, self.p, self.frame)[:3]
+        return X[:3, 3], J
+
+    def _mass_rhs(self, x, v, u):
+        n = self.n
+        q, qd = x[:n], v[:n]
+        Mf = np.zeros((2 * n, 2 * n))
+        Mf[:n, :n] = self._M(q, self.p)
+        Mf[n:, n:] = np.diag(self.Jm)
+        link, motor = self._coupling(x, v, u)
+        bias = self._tau(q, qd, self._zero, self.p)
+        if not self.gravity:
+            bias = bias - self._G(q, self.p)
+        link = link - bias
+        if self.contact is not None:
+            pos, J = self._contact(q, qd)
+            link = link + J.T @ self.contact.force(pos, J @ qd)
+        return Mf, np.concatenate([link, motor])
+
+    def _solve(self, Mf, r):
+        fr = self.friction
+        if fr is not None:
+            return fr.accel(Mf, r - fr.force(self._v))
+        return np.linalg.solve(Mf, r)
+
+    def _clamp(self, a):
+        if self.clamp_link:
+            a = a.copy()
+            a[: self.n] = 0.0
+        return a
+
+    def begin_step(self, x, v, u) -> None:
+        Mf, r = self._mass_rhs(x, v, u)
+        if self.clamp_link:  # an infinitely heavy link: only the motor side moves
+            Mf[: self.n, : self.n] = np.eye(self.n) * 1e12
+        a0 = self.friction.begin_step(v, Mf, r) if self.friction is not None else np.linalg.solve(Mf, r)
+        self._start = (x, v, Mf, r, self._clamp(a0))
+
+    def accel(self, x, v, u):
+        s = self._start
+        if s is not None and s[0] is x and s[1] is v:
+            return s[4]
+        Mf, r = self._mass_rhs(x, v, u)
+        self._v = v
+        return self._clamp(self._solve(Mf, r))
+
+    def implicit_accel(self, x, v, u, h):
+        s = self._start
+        if s is None or s[0] is not x:
+            self.begin_step(x, v, u)
+            s = self._start
+        _, _, Mf, r, a0 = s
+        K, D = self._stiff(x)
+        if self.contact is not None:
+            n = self.n
+            pos, J = self._contact(x[:n], v[:n])
+            KD = self.contact.stiffness_matrices(pos)
+            if KD is not None:
+                K, D = K.copy(), D.copy()
+                K[:n, :n] += J.T @ KD[0] @ J
+                D[:n, :n] += J.T @ KD[1] @ J
+        self._v = v
+        return self._clamp(self._solve(Mf + h * D + h * h * K, r - h * (K @ v)))
+
+    def end_step(self, x, v):
+        s, self._start = self._start, None
+        if self.clamp_link:
+            v = v.copy()
+            v[: self.n] = 0.0
+        if self.friction is not None:
+            v = self.friction.end_step(v, s[2] if s is not None else None)
+        if self.contact is not None:
+            n = self.n
+            pos, J = self._contact(x[:n], v[:n])
+            self.contact.end_step(pos, J @ v[:n])
+        return v
+
+
+class ElasticPlant(_TwoMass):
+    """Series-elastic joints (seed 001), spring in motor space:
+
+        link:   M(q) q̈ + C q̇ + G + f_joint = Aᵀ τ_s + Jᵀ F_contact
+        motor:  J_m θ̈ + B_m θ̇ + τ_s + f_motor = u          (u: motor torque command)
+        spring: τ_s = K (θ − A q)
+
+    A = ACTUATION (differential base; identity without one), K, J_m, B_m per drive coordinate
+    from elastic_params(p) (columns stiffness, motor_inertia, motor_damping). The joint-torque
+    sensor reads τ_s per drive coordinate ('tau_sensor', N·m) and Aᵀ τ_s ('tau_joint').
+    ``clamp_link=True`` holds the link fixed (test rig). Motor friction: motor_friction_params.
+    """
+
+    def __init__(self, model, *, p=None, friction="model", gravity=True, clamp_link=False,
+                 contact=None, frame="tip", q0=None, theta0=None):
+        if not hasattr(model, "elastic_params"):
+            raise ValueError(f"model {model.NAME} has no elastic_params (no elastic transmission)")
+        space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
+        self.A = np.asarray(getattr(model, "ACTUATION", np.eye(kernels(model, space)["n"])), dtype=float)
+        self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0)
+        E = np.asarray(model.elastic_params(self.p))
+        self.K, self.Jm, self.Bm = E[:, 0].copy(), E[:, 1].copy(), E[:, 2].copy()
+        n = self.n
+        if hasattr(model, "motor_friction_params"):
+            Pm = np.asarray(model.motor_friction_params(self.p))
+            keep = [i for i in range(n) if np.any(Pm[i] > 0)]
+            mrows, mpar, mnames = np.eye(n)[keep], Pm[keep], [f"motor:{model.MOTOR_NAMES[i]}" for i in keep]
+        else:
+            mrows, mpar, mnames = [], [], []
+        self.friction = self._make_friction(friction, mrows, mpar, mnames)
+        KA = self.K[:, None] * self.A
+        Kf = np.zeros((2 * n, 2 * n))
+        Kf[:n, :n], Kf[:n, n:], Kf[n:, :n], Kf[n:, n:] = self.A.T @ KA, -KA.T, -KA, np.diag(self.K)
+        Df = np.zeros((2 * n, 2 * n))
+        Df[n:, n:] = np.diag(self.Bm)
+        self._KD = (Kf, Df)
+        self.nu = n
+        self.reset()
+
+    def spring_torque(self, x):
+        n = self.n
+        return self.K * (x[n:] - self.A @ x[:n])
+
+    def _coupling(self, x, v, u):
+        ts = self.spring_torque(x)
+        return self.A.T @ ts, np.asarray(u, dtype=float) - self.Bm * v[self.n:] - ts
+
+    def _stiff(self, x):
+        return self._KD
+
+    def outputs(self, x, v) -> dict:
+        n, ts = self.n, self.spring_torque(x)
+        out = {"q": x[:n], "qd": v[:n], "tau_sensor": ts, "tau_joint": self.A.T @ ts,
+               "theta": x[n:], "theta_d": v[n:]}
+        if self.contact is not None:
+            pos, J = self._contact(x[:n], v[:n])
+            out["force"] = -self.contact.force(pos, J @ v[:n])
+        return out
+
+    def signals(self, x, v) -> dict:
+        s = {"tau_spring": self.spring_torque(x)}
+        if self.friction is not None:
+            s["friction_stuck"] = self.friction.stuck.astype(float)
+        return s

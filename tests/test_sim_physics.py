@@ -1,0 +1,94 @@
+"""Simulator physics: forward dynamics against Pinocchio, energy, sticking, differential drive."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from generated import panda, seed000_finger, seed004_tendon_finger
+from modelgen.crosscheck.pinocchio_model import reference_model
+from modelgen.spec.load import load_spec
+from runtime.sim.plants import RigidPlant
+from runtime.sim.simulator import Simulator
+
+
+def _ref(name):
+    return reference_model(load_spec(f"specs/{name}.yaml"))
+
+
+@pytest.mark.parametrize("model", [seed000_finger, panda])
+def test_forward_dynamics_equals_pinocchio_aba(model):
+    ref = _ref(model.NAME)
+    m, d = ref.model, ref.model.createData()
+    plant = RigidPlant(model, friction=None)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q, v, tau = rng.uniform(-1, 1, (3, model.NQ))
+        a = plant.accel(q, v, tau)
+        a_ref = np.array(pin.aba(m, d, ref.q_pin(q), ref.v_pin(v), ref.v_pin(tau))).reshape(-1)[ref.perm]
+        assert np.max(np.abs(a - a_ref)) <= 1e-9 * np.max(np.abs(a_ref))
+
+
+@pytest.mark.parametrize("model, duration", [(seed000_finger, 10.0), (panda, 10.0)])
+def test_energy_conserved_rk4(model, duration):
+    """No friction, input or damping: ½ q̇ᵀ M q̇ + potential (Pinocchio) constant to 1e-6."""
+    ref = _ref(model.NAME)
+    m, d = ref.model, ref.model.createData()
+    q0 = np.linspace(0.3, -0.4, model.NQ)
+    qd0 = np.linspace(-0.5, 0.6, model.NQ)
+
+    def energy(q, v):
+        return 0.5 * v @ model.M(q) @ v + pin.computePotentialEnergy(m, d, ref.q_pin(q))
+
+    log = Simulator(RigidPlant(model, friction=None, q0=q0, qd0=qd0), dt=1e-3,
+                    control_period=0.1).run(duration)
+    E = np.array([energy(q, v) for q, v in zip(log.x, log.v)])
+    scale = max(abs(E[0]), 0.5 * qd0 @ model.M(q0) @ qd0)
+    assert np.max(np.abs(E - E[0])) / scale < 1e-6
+    assert np.ptp(log.x[:, 0]) > 0.1  # it did move
+
+
+def _tendon_rigid(load, static):
+    p = seed004_tendon_finger.P0.copy()
+    p[list(seed004_tendon_finger.PARAM_NAMES).index("g")] = 0.0
+    params = np.array([[0.0, 0.015, static], [1e-4, 2e-3, 3e-3], [1e-4, 2e-3, 3e-3]])
+    return RigidPlant(seed004_tendon_finger, space="reduced", p=p, tau_ext=[load, 0, 0],
+                      friction={"maps": np.eye(3), "params": params})
+
+
+def test_static_friction_holds_below_and_breaks_away_above():
+    log = Simulator(_tendon_rigid(0.015, 0.02), dt=1e-3, control_period=0.01).run(10.0)
+    assert np.max(np.abs(log.x - log.x[0])) < 1e-6
+    log = Simulator(_tendon_rigid(0.025, 0.02), dt=1e-3, control_period=0.01).run(0.2)
+    assert log.x[-1, 0] > 1e-3  # the joint broke away in the load direction
+
+
+def test_sliding_joint_sticks_again_when_it_stops():
+    plant = _tendon_rigid(0.0, 0.02)  # spinning joint, no load: Coulomb friction stops it
+    log = Simulator(plant, dt=1e-3, control_period=0.01).run(2.0, v0=[2.0, 0, 0])
+    assert log.v[-1, 0] == 0.0 and log.signals["friction_stuck"][-1, 0] == 1.0
+    stop = log.x[-1, 0]
+    assert np.all(np.abs(log.x[-50:, 0] - stop) < 1e-12)
+
+
+class _Constant:
+    output = "motor_torque"
+
+    def __init__(self, u):
+        self.u = np.asarray(u, dtype=float)
+
+    def reset(self):
+        pass
+
+    def update(self, t, y, ref):
+        return self.u
+
+
+@pytest.mark.parametrize("sign, moving, still", [(1.0, "pitch", "yaw"), (-1.0, "yaw", "pitch")])
+def test_differential_drive_pitch_and_yaw(sign, moving, still):
+    f = seed000_finger
+    plant = RigidPlant(f, space="drive", friction=None)
+    log = Simulator(plant, _Constant([1e-3, sign * 1e-3, 0.0]), dt=1e-3).run(0.2)
+    q_ind = log.x @ np.linalg.inv(f.ACTUATION).T  # θ = A q_ind
+    i_m, i_s = f.REDUCED_NAMES.index(moving), f.REDUCED_NAMES.index(still)
+    assert np.max(np.abs(q_ind[:, i_m])) > 1e-2
+    assert np.max(np.abs(q_ind[:, i_s])) < 1e-9 * np.max(np.abs(q_ind[:, i_m]))
