@@ -27,9 +27,17 @@ def rpy_rotation(rpy) -> ca.SX:
     """Rz(yaw)·Ry(pitch)·Rx(roll); float angles give a constant matrix."""
     if all(isinstance(a, (int, float)) for a in rpy):
         import math
-        return ca.SX(rpy_entries(*rpy, sin=math.sin, cos=math.cos))
+        return ca.SX([[_snap(x) for x in row] for row in rpy_entries(*rpy, sin=math.sin, cos=math.cos)])
     e = rpy_entries(*[ca.SX(a) if isinstance(a, (int, float)) else a for a in rpy], sin=ca.sin, cos=ca.cos)
     return ca.vertcat(*[ca.horzcat(*row) for row in e])
+
+
+def _snap(x: float) -> float:
+    """Round entries within 1e-15 of 0 or ±1 (cos(π/2) = 6e-17 would block constant folding)."""
+    for target in (0.0, 1.0, -1.0):
+        if abs(x - target) < 1e-15:
+            return target
+    return x
 
 
 def axis_rotation(axis: tuple[float, float, float], angle: ca.SX) -> ca.SX:

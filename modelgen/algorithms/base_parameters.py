@@ -1,0 +1,121 @@
+"""Base (identifiable) parameters of a regressor: θ_base = θ_indep + K θ_dep, Y_base = Y[:, indep].
+
+Y(x; g) θ with Y depending on the state x and on geometric parameters g. Over random states the
+stacked W = [Y(x_1); …; Y(x_N)] (N·n × ncol) has rank r. Independent columns are chosen left to
+right (a column is kept when it is not in the span of the kept ones), which keeps parent-link
+parameters and groups child-link parameters into them (the classical grouping of Gautier &
+Khalil); the dependent ones satisfy W_dep = W_indep K, so Y θ = Y_indep (θ_indep + K θ_dep).
+
+K depends on g. Its entries are polynomials of degree ≤ 2 in the lengths that enter the
+kinematics (an inertia moved by p picks up m·p and m·p·pᵀ), so K(g) is fitted on that monomial
+basis from K at several g, with coefficients snapped to simple fractions, and checked at fresh g;
+when the check fails, K is the constant K(g0) and the result says so (``exact_in_p`` False).
+Everything is seeded: the same inputs give the same K, bit for bit.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+TOL_DEPENDENT = 1e-8  # residual (unit-norm column) below which a column is in the span of the kept ones
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """``indep``/``dep``: column indices; ``monomials``: exponent tuples over ``g`` (len(g) each);
+    ``coef[m]``: (len(indep), len(dep)) coefficients of monomial m, so K(g) = Σ coef[m]·g^m."""
+
+    indep: tuple[int, ...]
+    dep: tuple[int, ...]
+    monomials: tuple[tuple[int, ...], ...]
+    coef: tuple[np.ndarray, ...]
+    exact_in_p: bool
+
+    def K(self, g) -> np.ndarray:
+        g = np.asarray(g, dtype=float)
+        out = np.zeros((len(self.indep), len(self.dep)))
+        for mono, c in zip(self.monomials, self.coef):
+            out += c * float(np.prod(g ** np.array(mono))) if mono else c
+        return out
+
+
+def independent_columns(W: np.ndarray, tol: float = TOL_DEPENDENT) -> list[int]:
+    """Left-to-right greedy column basis of W (relative residual > tol keeps a column)."""
+    W = _normalized(W)
+    keep: list[int] = []
+    Q = np.zeros((W.shape[0], 0))
+    for j in range(W.shape[1]):
+        c = W[:, j]
+        if not c.any():
+            continue
+        r = c - Q @ (Q.T @ c)
+        r = r - Q @ (Q.T @ r)  # re-orthogonalize (classical Gram–Schmidt twice)
+        if np.linalg.norm(r) > tol:
+            keep.append(j)
+            Q = np.column_stack([Q, r / np.linalg.norm(r)])
+    return keep
+
+
+def _normalized(W: np.ndarray) -> np.ndarray:
+    """Columns scaled to unit norm (zero columns kept zero): ranks do not depend on units."""
+    norms = np.linalg.norm(W, axis=0)
+    return W / np.where(norms > 0, norms, 1.0)
+
+
+def _solve_K(W: np.ndarray, indep: list[int], dep: list[int]) -> np.ndarray:
+    K, *_ = np.linalg.lstsq(W[:, indep], W[:, dep], rcond=None)
+    return K
+
+
+def snap(x: float, max_den: int = 100, rel: float = 1e-9) -> float:
+    """x rounded to a simple fraction p/q (q ≤ max_den) when within rel, else to 12 digits."""
+    if abs(x) < 1e-12:
+        return 0.0
+    f = Fraction(x).limit_denominator(max_den)
+    if abs(float(f) - x) <= rel * max(1.0, abs(x)):
+        return float(f)
+    return float(f"{x:.12g}")
+
+
+def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BaseParameters:
+    """Base parameters of a regressor. ``stacked(g)`` returns W (N·n × ncol) at geometric
+    parameters g over a fixed set of states; ``g0`` are the nominal values."""
+    g0 = np.asarray(g0, dtype=float)
+    W0 = stacked(g0)
+    indep = independent_columns(W0)
+    rank = np.linalg.matrix_rank(_normalized(W0))
+    if len(indep) != rank:
+        raise ValueError(f"base parameters: greedy basis has {len(indep)} columns, numerical rank is {rank}; "
+                         "the regressor is badly conditioned over the sampled states")
+    dep = [j for j in range(ncol) if j not in indep]
+    K0 = _solve_K(W0, indep, dep)
+    ng = len(g0)
+    if ng == 0 or not dep:
+        return BaseParameters(tuple(indep), tuple(dep), ((),), (_snap_all(K0),), True)
+    monos = [()] + [tuple(int(i == a) + int(i == b) for i in range(ng))
+                    for a, b in itertools.combinations_with_replacement(range(ng), 2)] \
+        + [tuple(int(i == a) for i in range(ng)) for a in range(ng)]
+    monos = sorted(set(monos), key=lambda m: (sum(m), tuple(-e for e in m)))
+    rng = np.random.default_rng(seed)
+    scale = np.where(np.abs(g0) > 0, np.abs(g0), 0.1)
+    samples = [g0 + scale * rng.uniform(-0.5, 0.5, ng) for _ in range(len(monos) + 3)]
+    fresh = [g0 + scale * rng.uniform(-0.5, 0.5, ng) for _ in range(2)]
+    Ks = [_solve_K(stacked(g), indep, dep) for g in samples]
+    A = np.array([[np.prod(g ** np.array(m)) if any(m) else 1.0 for m in monos] for g in samples])
+    coef_flat, *_ = np.linalg.lstsq(A, np.array([K.ravel() for K in Ks]), rcond=None)
+    coef = tuple(_snap_all(c.reshape(K0.shape)) for c in coef_flat)
+    fit = BaseParameters(tuple(indep), tuple(dep), tuple(m if any(m) else () for m in monos), coef, True)
+    ok = all(np.allclose(fit.K(g), _solve_K(stacked(g), indep, dep), rtol=1e-7, atol=1e-9) for g in fresh + [g0])
+    if not ok:
+        return BaseParameters(tuple(indep), tuple(dep), ((),), (_snap_all(K0),), False)
+    used = [k for k, c in enumerate(coef) if np.any(c != 0.0)] or [0]
+    return BaseParameters(tuple(indep), tuple(dep), tuple(fit.monomials[k] for k in used),
+                          tuple(coef[k] for k in used), True)
+
+
+def _snap_all(a: np.ndarray) -> np.ndarray:
+    return np.vectorize(snap, otypes=[float])(a) if a.size else a
