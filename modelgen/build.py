@@ -25,11 +25,18 @@ from modelgen.errors import BuildError, ModelgenError, SpecError, VerificationEr
 from modelgen.spec.load import load_spec
 
 
+GENERATOR_SOURCES = ("spec", "model", "algorithms", "codegen", "ir.py", "build.py", "__init__.py")
+
+
 def generator_fingerprint() -> str:
-    """sha256 over the toolchain's own sources: a changed generator rebuilds every model."""
+    """sha256 over the sources that shape generated files (not the CLI, checks or experiments):
+    a changed generator rebuilds every model."""
     root = Path(modelgen.__file__).parent
     h = hashlib.sha256(modelgen.__version__.encode())
-    for path in sorted(root.rglob("*.py")):
+    paths = []
+    for entry in GENERATOR_SOURCES:
+        paths += sorted((root / entry).rglob("*.py")) if (root / entry).is_dir() else [root / entry]
+    for path in paths:
         h.update(path.relative_to(root).as_posix().encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
@@ -55,7 +62,11 @@ def shown_path(path: Path) -> str:
         return str(path)
 
 
-def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False, log=print) -> BuildResult:
+def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False, log=print,
+          compile_c: bool = False) -> BuildResult:
+    """Build ``specs`` into ``out``; ``compile_c`` (on in ``modelgen build`` unless ``--no-c``)
+    compiles each model's C kernels into its package folder and gates the C backend against
+    Pinocchio too. The .so is never committed; without it the C backend compiles on first use."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     result = BuildResult()
@@ -84,10 +95,15 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
         urdf_sha = _urdf_sha(spec)
         if not force and _up_to_date(out / spec.name, spec.sha256, urdf_sha, fingerprint):
             log(f"{tag} {spec.name}: up to date")
+            if compile_c:
+                from modelgen.codegen.c_package import compile_package
+                ok, note = compile_package(out / spec.name, spec.name)
+                if not note.endswith("present"):
+                    log(f"{tag} {spec.name}: {note}")
             result.skipped.append(spec.name)
             continue
         try:
-            timing = _build_one(spec, out, fingerprint, urdf_sha, verify, tag, log)
+            timing = _build_one(spec, out, fingerprint, urdf_sha, verify, tag, log, compile_c)
             result.built.append(spec.name)
             result.timings[spec.name] = timing
         except ModelgenError as exc:
@@ -129,7 +145,7 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: str, log) -> dict:
+def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: str, log, compile_c: bool = True) -> dict:
     from modelgen.codegen.package import package_files
     from modelgen.model.derive import derive
     t0 = time.perf_counter()
@@ -155,12 +171,20 @@ def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: s
         pkg_dir.mkdir()
         for name, text in files.items():
             (pkg_dir / name).write_text(text)
+        t_c = time.perf_counter()
+        c_ok, c_note = False, "C not compiled (--no-c)"
+        if compile_c:
+            from modelgen.codegen.c_package import compile_package
+            c_ok, c_note = compile_package(pkg_dir, spec.name)
+        t_c = time.perf_counter() - t_c
         t1 = time.perf_counter()
         ops = sum(r.op_count for r in model.routines)
         if verify:
             from modelgen.crosscheck.verify import error_table, failures, verify_package
             pkg = import_staged(stage, spec.name, out)
             errors = verify_package(pkg, spec)
+            if c_ok:  # the C backend passes the same gate
+                errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
             bad = failures(errors)
             if bad:
                 raise VerificationError(f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
@@ -170,14 +194,15 @@ def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: s
     finally:
         shutil.rmtree(stage, ignore_errors=True)
     log(f"{tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {t_derive:.2f} s"
-        + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)"))
+        + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)")
+        + f"; {c_note}" + (f" in {t_c:.2f} s" if c_ok else ""))
     return {"derive_s": t_derive, "verify_s": t_verify, "kernels": len(model.routines), "ops": ops}
 
 
 def import_staged(stage: Path, name: str, out: Path | None = None):
     """Import ``stage/<name>`` under a unique top-level name (support files from ``out``)."""
     if out is not None and Path(out).resolve() != Path(stage).resolve():
-        for f in ("__init__.py", "_support.py"):
+        for f in ("__init__.py", "_support.py", "_c_support.py"):
             shutil.copy(out / f, stage / f)
     top = f"_modelgen_stage_{abs(hash(str(stage)))}"
     spec = importlib.util.spec_from_file_location(top, stage / "__init__.py", submodule_search_locations=[str(stage)])

@@ -17,9 +17,15 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--out", type=Path, default=Path("generated"), help="output folder (default: generated/)")
     b.add_argument("--no-verify", action="store_true", help="skip the Pinocchio gate (not recommended)")
     b.add_argument("--force", action="store_true", help="rebuild even when up to date")
+    b.add_argument("--no-c", action="store_true", help="write the C kernels but do not compile them")
     v = sub.add_parser("verify", help="compare a spec's model with Pinocchio and print the error table")
     v.add_argument("spec", type=Path)
     v.add_argument("--states", type=int, default=20, help="random states to compare (default 20)")
+    s = sub.add_parser("show", help="print a spec's symbols, parameters and equations M, C, G")
+    s.add_argument("spec", type=Path)
+    s.add_argument("--format", choices=("markdown", "latex"), default="markdown", help="output format (default markdown)")
+    s.add_argument("--generated", type=Path, default=Path("generated"),
+                   help="generated folder whose manifest may hold base parameters (default generated/)")
     e = sub.add_parser("experiment", help="run a paper experiment in simulation, write NAME.json, NAME.md, plots")
     e.add_argument("name", help="experiment name (see 'modelgen experiment --list')", nargs="?")
     e.add_argument("--out", type=Path, default=Path("out/experiments"), help="output folder (default out/experiments)")
@@ -34,6 +40,8 @@ def main(argv: list[str] | None = None) -> int:
             return _build(args)
         if args.command == "verify":
             return _verify(args)
+        if args.command == "show":
+            return _show(args)
         if args.command == "experiment":
             return _experiment(args)
     except ModelgenError as exc:
@@ -55,7 +63,7 @@ def _build(args) -> int:
         if not s.is_file():
             print(f"error: {s}: no such spec file", file=sys.stderr)
             return 2
-    res = build(specs, args.out, verify=not args.no_verify, force=args.force)
+    res = build(specs, args.out, verify=not args.no_verify, force=args.force, compile_c=not args.no_c)
     print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed)}")
     if res.spec_errors:
         return 2
@@ -75,6 +83,15 @@ def _verify(args) -> int:
         errors = verify_package(import_staged(Path(tmp), spec.name), spec, n_states=args.states)
     print(error_table(errors))
     return 0 if all(e <= 1e-9 for e in errors.values()) else 1
+
+
+def _show(args) -> int:
+    from modelgen.show import show
+    if not args.spec.is_file():
+        print(f"error: {args.spec}: no such spec file", file=sys.stderr)
+        return 2
+    print(show(args.spec, args.format, args.generated), end="")
+    return 0
 
 
 def _experiment(args) -> int:

@@ -14,6 +14,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from chains import random_chain_spec
+from modelgen.algorithms.base_parameters import numerical_rank
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.errors import SpecError
 from modelgen.spec.load import load_spec
@@ -96,9 +97,9 @@ def check_base_rank(pkg, n_states=200, seed=2):
         W = np.concatenate(getattr(pkg, f"Yd{s}")(X[:, 0], X[:, 1], X[:, 2], X[:, 3]))
         Wb = np.concatenate(getattr(pkg, f"Yd_base{s}")(X[:, 0], X[:, 1], X[:, 2], X[:, 3]))
         unit = lambda A: A / np.where(np.linalg.norm(A, axis=0) > 0, np.linalg.norm(A, axis=0), 1.0)  # noqa: E731
-        rank = np.linalg.matrix_rank(unit(W))
+        rank = numerical_rank(W)
         assert Wb.shape[1] == rank, (s, Wb.shape, rank)
-        assert np.linalg.matrix_rank(unit(Wb)) == Wb.shape[1]
+        assert numerical_rank(Wb) == Wb.shape[1]
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -24,6 +24,9 @@ P0.flags.writeable = False
 PARAMETER_SETS = {}
 FRAMES = ('base_link', 'finger_base_link', 'finger_lower_link', 'finger_middle_link', 'finger_tip_link', 'finger_upper_link', 'tip')
 GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
+THETA_D_NAMES = ('finger_upper_link.m', 'finger_upper_link.mcx', 'finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_upper_link.Ixx', 'finger_upper_link.Ixy', 'finger_upper_link.Iyy', 'finger_upper_link.Ixz', 'finger_upper_link.Iyz', 'finger_upper_link.Izz', 'finger_middle_link.m', 'finger_middle_link.mcx', 'finger_middle_link.mcy', 'finger_middle_link.mcz', 'finger_middle_link.Ixx', 'finger_middle_link.Ixy', 'finger_middle_link.Iyy', 'finger_middle_link.Ixz', 'finger_middle_link.Iyz', 'finger_middle_link.Izz', 'finger_lower_link.m', 'finger_lower_link.mcx', 'finger_lower_link.mcy', 'finger_lower_link.mcz', 'finger_lower_link.Ixx', 'finger_lower_link.Ixy', 'finger_lower_link.Iyy', 'finger_lower_link.Ixz', 'finger_lower_link.Iyz', 'finger_lower_link.Izz')
+THETA_BASE_NAMES = ('finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_upper_link.Ixx', 'finger_middle_link.mcx', 'finger_middle_link.mcz', 'finger_middle_link.Ixx', 'finger_middle_link.Ixy', 'finger_middle_link.Iyy', 'finger_middle_link.Ixz', 'finger_middle_link.Iyz', 'finger_lower_link.mcx', 'finger_lower_link.mcz', 'finger_lower_link.Ixx', 'finger_lower_link.Ixy', 'finger_lower_link.Iyy', 'finger_lower_link.Ixz', 'finger_lower_link.Iyz')
+THETA_G_NAMES = ('finger_upper_link.m', 'finger_upper_link.mcx', 'finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_middle_link.m', 'finger_middle_link.mcx', 'finger_middle_link.mcy', 'finger_middle_link.mcz', 'finger_lower_link.m', 'finger_lower_link.mcx', 'finger_lower_link.mcy', 'finger_lower_link.mcz')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -69,3 +72,77 @@ def jacobian(q, p=P0, frame='tip'):
 def friction_params(p=P0):
     """Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m]."""
     return _call(_k.friction_params_s, _k.friction_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'base_link': (_k.jacobian_dot_base_link_s, _k.jacobian_dot_base_link_b), 'finger_base_link': (_k.jacobian_dot_finger_base_link_s, _k.jacobian_dot_finger_base_link_b), 'finger_lower_link': (_k.jacobian_dot_finger_lower_link_s, _k.jacobian_dot_finger_lower_link_b), 'finger_middle_link': (_k.jacobian_dot_finger_middle_link_s, _k.jacobian_dot_finger_middle_link_b), 'finger_tip_link': (_k.jacobian_dot_finger_tip_link_s, _k.jacobian_dot_finger_tip_link_b), 'finger_upper_link': (_k.jacobian_dot_finger_upper_link_s, _k.jacobian_dot_finger_upper_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'base_link': (_k.jacobian_dot_qd_base_link_s, _k.jacobian_dot_qd_base_link_b), 'finger_base_link': (_k.jacobian_dot_qd_finger_base_link_s, _k.jacobian_dot_qd_finger_base_link_b), 'finger_lower_link': (_k.jacobian_dot_qd_finger_lower_link_s, _k.jacobian_dot_qd_finger_lower_link_b), 'finger_middle_link': (_k.jacobian_dot_qd_finger_middle_link_s, _k.jacobian_dot_qd_finger_middle_link_b), 'finger_tip_link': (_k.jacobian_dot_qd_finger_tip_link_s, _k.jacobian_dot_qd_finger_tip_link_b), 'finger_upper_link': (_k.jacobian_dot_qd_finger_upper_link_s, _k.jacobian_dot_qd_finger_upper_link_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 30): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (30,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 17): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (17,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 12): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -24,6 +24,9 @@ P0.flags.writeable = False
 PARAMETER_SETS = {}
 FRAMES = ('panda_hand', 'panda_hand_tcp', 'panda_leftfinger', 'panda_link0', 'panda_link1', 'panda_link2', 'panda_link3', 'panda_link4', 'panda_link5', 'panda_link6', 'panda_link7', 'panda_link8', 'panda_rightfinger', 'tip')
 GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
+THETA_D_NAMES = ('panda_link1.m', 'panda_link1.mcx', 'panda_link1.mcy', 'panda_link1.mcz', 'panda_link1.Ixx', 'panda_link1.Ixy', 'panda_link1.Iyy', 'panda_link1.Ixz', 'panda_link1.Iyz', 'panda_link1.Izz', 'panda_link2.m', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link2.Ixx', 'panda_link2.Ixy', 'panda_link2.Iyy', 'panda_link2.Ixz', 'panda_link2.Iyz', 'panda_link2.Izz', 'panda_link3.m', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.mcz', 'panda_link3.Ixx', 'panda_link3.Ixy', 'panda_link3.Iyy', 'panda_link3.Ixz', 'panda_link3.Iyz', 'panda_link3.Izz', 'panda_link4.m', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.mcz', 'panda_link4.Ixx', 'panda_link4.Ixy', 'panda_link4.Iyy', 'panda_link4.Ixz', 'panda_link4.Iyz', 'panda_link4.Izz', 'panda_link5.m', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.mcz', 'panda_link5.Ixx', 'panda_link5.Ixy', 'panda_link5.Iyy', 'panda_link5.Ixz', 'panda_link5.Iyz', 'panda_link5.Izz', 'panda_link6.m', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.mcz', 'panda_link6.Ixx', 'panda_link6.Ixy', 'panda_link6.Iyy', 'panda_link6.Ixz', 'panda_link6.Iyz', 'panda_link6.Izz', 'panda_link7.m', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.mcz', 'panda_link7.Ixx', 'panda_link7.Ixy', 'panda_link7.Iyy', 'panda_link7.Ixz', 'panda_link7.Iyz', 'panda_link7.Izz', 'panda_joint1.viscous', 'panda_joint2.viscous', 'panda_joint3.viscous', 'panda_joint4.viscous', 'panda_joint5.viscous', 'panda_joint6.viscous', 'panda_joint7.viscous')
+THETA_BASE_NAMES = ('panda_link1.Izz', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link2.Ixx', 'panda_link2.Ixy', 'panda_link2.Ixz', 'panda_link2.Iyz', 'panda_link2.Izz', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.Ixx', 'panda_link3.Ixy', 'panda_link3.Ixz', 'panda_link3.Iyz', 'panda_link3.Izz', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.Ixx', 'panda_link4.Ixy', 'panda_link4.Ixz', 'panda_link4.Iyz', 'panda_link4.Izz', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.Ixx', 'panda_link5.Ixy', 'panda_link5.Ixz', 'panda_link5.Iyz', 'panda_link5.Izz', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.Ixx', 'panda_link6.Ixy', 'panda_link6.Ixz', 'panda_link6.Iyz', 'panda_link6.Izz', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.Ixx', 'panda_link7.Ixy', 'panda_link7.Ixz', 'panda_link7.Iyz', 'panda_link7.Izz', 'panda_joint1.viscous', 'panda_joint2.viscous', 'panda_joint3.viscous', 'panda_joint4.viscous', 'panda_joint5.viscous', 'panda_joint6.viscous', 'panda_joint7.viscous')
+THETA_G_NAMES = ('panda_link1.m', 'panda_link1.mcx', 'panda_link1.mcy', 'panda_link1.mcz', 'panda_link2.m', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link3.m', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.mcz', 'panda_link4.m', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.mcz', 'panda_link5.m', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.mcz', 'panda_link6.m', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.mcz', 'panda_link7.m', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.mcz')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -69,3 +72,77 @@ def jacobian(q, p=P0, frame='tip'):
 def friction_params(p=P0):
     """Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m]."""
     return _call(_k.friction_params_s, _k.friction_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 7, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'panda_hand': (_k.jacobian_dot_panda_hand_s, _k.jacobian_dot_panda_hand_b), 'panda_hand_tcp': (_k.jacobian_dot_panda_hand_tcp_s, _k.jacobian_dot_panda_hand_tcp_b), 'panda_leftfinger': (_k.jacobian_dot_panda_leftfinger_s, _k.jacobian_dot_panda_leftfinger_b), 'panda_link0': (_k.jacobian_dot_panda_link0_s, _k.jacobian_dot_panda_link0_b), 'panda_link1': (_k.jacobian_dot_panda_link1_s, _k.jacobian_dot_panda_link1_b), 'panda_link2': (_k.jacobian_dot_panda_link2_s, _k.jacobian_dot_panda_link2_b), 'panda_link3': (_k.jacobian_dot_panda_link3_s, _k.jacobian_dot_panda_link3_b), 'panda_link4': (_k.jacobian_dot_panda_link4_s, _k.jacobian_dot_panda_link4_b), 'panda_link5': (_k.jacobian_dot_panda_link5_s, _k.jacobian_dot_panda_link5_b), 'panda_link6': (_k.jacobian_dot_panda_link6_s, _k.jacobian_dot_panda_link6_b), 'panda_link7': (_k.jacobian_dot_panda_link7_s, _k.jacobian_dot_panda_link7_b), 'panda_link8': (_k.jacobian_dot_panda_link8_s, _k.jacobian_dot_panda_link8_b), 'panda_rightfinger': (_k.jacobian_dot_panda_rightfinger_s, _k.jacobian_dot_panda_rightfinger_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'panda_hand': (_k.jacobian_dot_qd_panda_hand_s, _k.jacobian_dot_qd_panda_hand_b), 'panda_hand_tcp': (_k.jacobian_dot_qd_panda_hand_tcp_s, _k.jacobian_dot_qd_panda_hand_tcp_b), 'panda_leftfinger': (_k.jacobian_dot_qd_panda_leftfinger_s, _k.jacobian_dot_qd_panda_leftfinger_b), 'panda_link0': (_k.jacobian_dot_qd_panda_link0_s, _k.jacobian_dot_qd_panda_link0_b), 'panda_link1': (_k.jacobian_dot_qd_panda_link1_s, _k.jacobian_dot_qd_panda_link1_b), 'panda_link2': (_k.jacobian_dot_qd_panda_link2_s, _k.jacobian_dot_qd_panda_link2_b), 'panda_link3': (_k.jacobian_dot_qd_panda_link3_s, _k.jacobian_dot_qd_panda_link3_b), 'panda_link4': (_k.jacobian_dot_qd_panda_link4_s, _k.jacobian_dot_qd_panda_link4_b), 'panda_link5': (_k.jacobian_dot_qd_panda_link5_s, _k.jacobian_dot_qd_panda_link5_b), 'panda_link6': (_k.jacobian_dot_qd_panda_link6_s, _k.jacobian_dot_qd_panda_link6_b), 'panda_link7': (_k.jacobian_dot_qd_panda_link7_s, _k.jacobian_dot_qd_panda_link7_b), 'panda_link8': (_k.jacobian_dot_qd_panda_link8_s, _k.jacobian_dot_qd_panda_link8_b), 'panda_rightfinger': (_k.jacobian_dot_qd_panda_rightfinger_s, _k.jacobian_dot_qd_panda_rightfinger_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 77): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (77,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 51): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (51,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 28): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 7, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -31,6 +31,13 @@ REDUCTION_OFFSET = _np.array([0.0, 0.0, 0.0, 0.0])
 NQ_DRIVE = 3
 MOTOR_NAMES = ('motor1', 'motor2', 'middle')
 ACTUATION = _np.array([[-1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # theta = ACTUATION @ q_ind; tau_joint = ACTUATION.T @ tau_motor
+THETA_D_NAMES = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'yaw_link.Ixy', 'yaw_link.Iyy', 'yaw_link.Ixz', 'yaw_link.Iyz', 'yaw_link.Izz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'pitch_link.Izz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle_link.Izz', 'distal_link.m', 'distal_link.mcx', 'distal_link.mcy', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'distal_link.Izz', 'yaw.armature', 'pitch.armature', 'middle.armature', 'distal.armature', 'middle.viscous', 'middle.coulomb')
+THETA_BASE_NAMES = ('yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'pitch_link.mcx', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'middle_link.mcx', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'distal_link.mcx', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'middle.armature', 'distal.armature', 'middle.viscous', 'middle.coulomb')
+THETA_D_NAMES_REDUCED = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'yaw_link.Ixy', 'yaw_link.Iyy', 'yaw_link.Ixz', 'yaw_link.Iyz', 'yaw_link.Izz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'pitch_link.Izz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle_link.Izz', 'distal_link.m', 'distal_link.mcx', 'distal_link.mcy', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'distal_link.Izz', 'yaw.armature', 'pitch.armature', 'middle.armature', 'distal.armature', 'middle.viscous', 'middle.coulomb')
+THETA_BASE_NAMES_REDUCED = ('yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'pitch_link.mcx', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'middle_link.mcx', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'distal_link.mcx', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'middle.viscous', 'middle.coulomb')
+THETA_D_NAMES_DRIVE = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'yaw_link.Ixy', 'yaw_link.Iyy', 'yaw_link.Ixz', 'yaw_link.Iyz', 'yaw_link.Izz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'pitch_link.Izz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle_link.Izz', 'distal_link.m', 'distal_link.mcx', 'distal_link.mcy', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'distal_link.Izz', 'yaw.armature', 'pitch.armature', 'middle.armature', 'distal.armature', 'middle.viscous', 'middle.coulomb', 'motor:motor1.viscous', 'motor:motor1.coulomb', 'motor:motor2.viscous', 'motor:motor2.coulomb')
+THETA_BASE_NAMES_DRIVE = ('yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'pitch_link.mcx', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'middle_link.mcx', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'distal_link.mcx', 'distal_link.mcz', 'distal_link.Ixx', 'distal_link.Ixy', 'distal_link.Iyy', 'distal_link.Ixz', 'distal_link.Iyz', 'middle.viscous', 'middle.coulomb', 'motor:motor1.viscous', 'motor:motor1.coulomb', 'motor:motor2.viscous', 'motor:motor2.coulomb')
+THETA_G_NAMES = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'distal_link.m', 'distal_link.mcx', 'distal_link.mcy', 'distal_link.mcz')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -163,3 +170,209 @@ def friction_params(p=P0):
 def motor_friction_params(p=P0):
     """Friction acting on each drive coordinate (MOTOR_NAMES), (..., NQ_DRIVE, 3): [viscous, Coulomb, static]."""
     return _call(_k.motor_friction_params_s, _k.motor_friction_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 4, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'base': (_k.jacobian_dot_base_s, _k.jacobian_dot_base_b), 'distal_link': (_k.jacobian_dot_distal_link_s, _k.jacobian_dot_distal_link_b), 'middle_link': (_k.jacobian_dot_middle_link_s, _k.jacobian_dot_middle_link_b), 'pitch_link': (_k.jacobian_dot_pitch_link_s, _k.jacobian_dot_pitch_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b), 'yaw_link': (_k.jacobian_dot_yaw_link_s, _k.jacobian_dot_yaw_link_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_s, _k.jacobian_dot_qd_base_b), 'distal_link': (_k.jacobian_dot_qd_distal_link_s, _k.jacobian_dot_qd_distal_link_b), 'middle_link': (_k.jacobian_dot_qd_middle_link_s, _k.jacobian_dot_qd_middle_link_b), 'pitch_link': (_k.jacobian_dot_qd_pitch_link_s, _k.jacobian_dot_qd_pitch_link_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b), 'yaw_link': (_k.jacobian_dot_qd_yaw_link_s, _k.jacobian_dot_qd_yaw_link_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+def forward_dynamics_reduced(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction_reduced`` (LDL^T solve). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_reduced_s, _k.forward_dynamics_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_reduced_s, _k.forward_dynamics_nofriction_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy_reduced(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_reduced_s, _k.kinetic_energy_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy_reduced(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
+    return _call(_k.potential_energy_reduced_s, _k.potential_energy_reduced_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_k.jacobian_dot_base_reduced_s, _k.jacobian_dot_base_reduced_b), 'distal_link': (_k.jacobian_dot_distal_link_reduced_s, _k.jacobian_dot_distal_link_reduced_b), 'middle_link': (_k.jacobian_dot_middle_link_reduced_s, _k.jacobian_dot_middle_link_reduced_b), 'pitch_link': (_k.jacobian_dot_pitch_link_reduced_s, _k.jacobian_dot_pitch_link_reduced_b), 'tip': (_k.jacobian_dot_tip_reduced_s, _k.jacobian_dot_tip_reduced_b), 'yaw_link': (_k.jacobian_dot_yaw_link_reduced_s, _k.jacobian_dot_yaw_link_reduced_b)}
+
+
+def jacobian_dot_reduced(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian_reduced`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_REDUCED_BY_FRAME, frame, 'jacobian_dot_reduced'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_REDUCED_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_reduced_s, _k.jacobian_dot_qd_base_reduced_b), 'distal_link': (_k.jacobian_dot_qd_distal_link_reduced_s, _k.jacobian_dot_qd_distal_link_reduced_b), 'middle_link': (_k.jacobian_dot_qd_middle_link_reduced_s, _k.jacobian_dot_qd_middle_link_reduced_b), 'pitch_link': (_k.jacobian_dot_qd_pitch_link_reduced_s, _k.jacobian_dot_qd_pitch_link_reduced_b), 'tip': (_k.jacobian_dot_qd_tip_reduced_s, _k.jacobian_dot_qd_tip_reduced_b), 'yaw_link': (_k.jacobian_dot_qd_yaw_link_reduced_s, _k.jacobian_dot_qd_yaw_link_reduced_b)}
+
+
+def jacobian_dot_qd_reduced(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_REDUCED_BY_FRAME, frame, 'jacobian_dot_qd_reduced'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def forward_dynamics_drive(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction_drive`` (LDL^T solve). q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates; tau: motor torques (..., n) [N·m]."""
+    return _call(_k.forward_dynamics_drive_s, _k.forward_dynamics_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates; tau: motor torques (..., n) [N·m]."""
+    return _call(_k.forward_dynamics_nofriction_drive_s, _k.forward_dynamics_nofriction_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy_drive(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates."""
+    return _call(_k.kinetic_energy_drive_s, _k.kinetic_energy_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy_drive(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]."""
+    return _call(_k.potential_energy_drive_s, _k.potential_energy_drive_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_DRIVE_BY_FRAME = {'base': (_k.jacobian_dot_base_drive_s, _k.jacobian_dot_base_drive_b), 'distal_link': (_k.jacobian_dot_distal_link_drive_s, _k.jacobian_dot_distal_link_drive_b), 'middle_link': (_k.jacobian_dot_middle_link_drive_s, _k.jacobian_dot_middle_link_drive_b), 'pitch_link': (_k.jacobian_dot_pitch_link_drive_s, _k.jacobian_dot_pitch_link_drive_b), 'tip': (_k.jacobian_dot_tip_drive_s, _k.jacobian_dot_tip_drive_b), 'yaw_link': (_k.jacobian_dot_yaw_link_drive_s, _k.jacobian_dot_yaw_link_drive_b)}
+
+
+def jacobian_dot_drive(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian_drive`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_DRIVE_BY_FRAME, frame, 'jacobian_dot_drive'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_DRIVE_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_drive_s, _k.jacobian_dot_qd_base_drive_b), 'distal_link': (_k.jacobian_dot_qd_distal_link_drive_s, _k.jacobian_dot_qd_distal_link_drive_b), 'middle_link': (_k.jacobian_dot_qd_middle_link_drive_s, _k.jacobian_dot_qd_middle_link_drive_b), 'pitch_link': (_k.jacobian_dot_qd_pitch_link_drive_s, _k.jacobian_dot_qd_pitch_link_drive_b), 'tip': (_k.jacobian_dot_qd_tip_drive_s, _k.jacobian_dot_qd_tip_drive_b), 'yaw_link': (_k.jacobian_dot_qd_yaw_link_drive_s, _k.jacobian_dot_qd_yaw_link_drive_b)}
+
+
+def jacobian_dot_qd_drive(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_DRIVE_BY_FRAME, frame, 'jacobian_dot_qd_drive'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 46): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (46,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 28): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (28,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 16): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 4, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def Yd_reduced(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 46): Yd @ theta_d_reduced(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES_REDUCED (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_reduced_s, _k.Yd_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d_reduced(p=P0):
+    """Dynamic parameters theta_d, (46,) in THETA_D_NAMES_REDUCED order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_reduced_s, _k.theta_d_reduced_b, (p, NP, 'p'))
+
+
+def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 26): Yd_base @ theta_base_reduced(p) = Yd @ theta_d (columns THETA_BASE_NAMES_REDUCED, the independent columns of Yd). Arguments as Yd_reduced."""
+    return _call(_k.Yd_base_reduced_s, _k.Yd_base_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base_reduced(p=P0):
+    """Base (identifiable) parameters, (26,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES_REDUCED; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_reduced_s, _k.theta_base_reduced_b, (p, NP, 'p'))
+
+
+def Yg_reduced(q, p=P0):
+    """Gravity regressor, (..., n, 16): G_reduced(q) = Yg @ theta_g_reduced(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
+    return _call(_k.Yg_reduced_s, _k.Yg_reduced_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+def theta_g_reduced(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_reduced_s, _k.theta_g_reduced_b, (p, NP, 'p'))
+
+
+def Yd_drive(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 50): Yd @ theta_d_drive(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES_DRIVE (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_drive_s, _k.Yd_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d_drive(p=P0):
+    """Dynamic parameters theta_d, (50,) in THETA_D_NAMES_DRIVE order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_drive_s, _k.theta_d_drive_b, (p, NP, 'p'))
+
+
+def Yd_base_drive(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 30): Yd_base @ theta_base_drive(p) = Yd @ theta_d (columns THETA_BASE_NAMES_DRIVE, the independent columns of Yd). Arguments as Yd_drive."""
+    return _call(_k.Yd_base_drive_s, _k.Yd_base_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base_drive(p=P0):
+    """Base (identifiable) parameters, (30,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES_DRIVE; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_drive_s, _k.theta_base_drive_b, (p, NP, 'p'))
+
+
+def Yg_drive(q, p=P0):
+    """Gravity regressor, (..., n, 16): G_drive(q) = Yg @ theta_g_drive(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]."""
+    return _call(_k.Yg_drive_s, _k.Yg_drive_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+def theta_g_drive(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_drive_s, _k.theta_g_drive_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

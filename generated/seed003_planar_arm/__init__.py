@@ -24,6 +24,10 @@ P0.flags.writeable = False
 PARAMETER_SETS = {'table2_robot2': _np.array([0.2, 0.2, 0.8, 0.8, 5.0, 5.0])}
 FRAMES = ('base', 'q1_link', 'q2_link', 'tip')
 GRAVITY_DEFAULT = (0.0, -9.81, 0.0)
+THETA_D_NAMES = ('q1_link.m', 'q1_link.mcx', 'q1_link.mcy', 'q1_link.mcz', 'q1_link.Ixx', 'q1_link.Ixy', 'q1_link.Iyy', 'q1_link.Ixz', 'q1_link.Iyz', 'q1_link.Izz', 'q2_link.m', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.mcz', 'q2_link.Ixx', 'q2_link.Ixy', 'q2_link.Iyy', 'q2_link.Ixz', 'q2_link.Iyz', 'q2_link.Izz')
+THETA_BASE_NAMES = ('q1_link.mcx', 'q1_link.mcy', 'q1_link.Izz', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.Izz')
+THETA_G_NAMES = ('q1_link.m', 'q1_link.mcx', 'q1_link.mcy', 'q1_link.mcz', 'q2_link.m', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.mcz')
+THETA_K_NAMES = ('r1', 'r2')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -69,3 +73,87 @@ def jacobian(q, p=P0, frame='tip'):
 def friction_params(p=P0):
     """Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m]."""
     return _call(_k.friction_params_s, _k.friction_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 2, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'base': (_k.jacobian_dot_base_s, _k.jacobian_dot_base_b), 'q1_link': (_k.jacobian_dot_q1_link_s, _k.jacobian_dot_q1_link_b), 'q2_link': (_k.jacobian_dot_q2_link_s, _k.jacobian_dot_q2_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_s, _k.jacobian_dot_qd_base_b), 'q1_link': (_k.jacobian_dot_qd_q1_link_s, _k.jacobian_dot_qd_q1_link_b), 'q2_link': (_k.jacobian_dot_qd_q2_link_s, _k.jacobian_dot_qd_q2_link_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 20): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (20,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 6): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (6,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 8): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 2, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def Yk(q, qd, p=P0):
+    """Kinematic regressor of frame 'tip', (..., 3, 2): jacobian(q)[:3] @ qd = Yk @ theta_k(p) [m/s] (Cheah adaptive Jacobian, seed 003 eq. (4)), columns THETA_K_NAMES. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.Yk_s, _k.Yk_b, (q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'))
+
+
+def theta_k(p=P0):
+    """Kinematic parameters theta_k [m], THETA_K_NAMES order (kinematic_parameters)."""
+    return _call(_k.theta_k_s, _k.theta_k_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -894,3 +894,1651 @@ def friction_params_b(lead, p):
     r0[..., 0, 2] = w0
     r0[..., 1, 2] = w0
     return r0
+
+
+def forward_dynamics_s(q, qd, tau, p):
+    """forward dynamics with model friction (single state)."""
+    r0 = [0.0] * 2
+    w0 = tau[0]
+    w1 = p[2]
+    w2 = p[0]
+    w3 = w1 * w2
+    w4 = 9.81
+    w5 = q[0]
+    w6 = _m.cos(w5)
+    w6 = w4 * w6
+    w3 = w3 * w6
+    w7 = p[3]
+    w8 = p[1]
+    w9 = w7 * w8
+    w10 = q[1]
+    w11 = _m.cos(w10)
+    w12 = w11 * w6
+    w10 = _m.sin(w10)
+    w5 = _m.sin(w5)
+    w4 = w4 * w5
+    w5 = qd[0]
+    w13 = w5 * w2
+    w13 = w5 * w13
+    w4 = w4 - w13
+    w13 = w10 * w4
+    w12 = w12 - w13
+    w13 = w9 * w12
+    w3 = w3 + w13
+    w4 = w11 * w4
+    w6 = w10 * w6
+    w4 = w4 + w6
+    w4 = w7 * w4
+    w6 = qd[1]
+    w5 = w5 + w6
+    w6 = w5 * w9
+    w5 = w5 * w6
+    w4 = w4 - w5
+    w10 = w10 * w4
+    w12 = w7 * w12
+    w12 = w11 * w12
+    w10 = w10 + w12
+    w10 = w2 * w10
+    w3 = w3 + w10
+    w0 = w0 - w3
+    w3 = p[4]
+    w10 = w2 * w2
+    w1 = w1 * w10
+    w3 = w3 + w1
+    w1 = p[5]
+    w8 = w8 * w8
+    w8 = w7 * w8
+    w1 = w1 + w8
+    w7 = w7 * w10
+    w7 = w1 + w7
+    w11 = w11 * w9
+    w2 = w2 * w11
+    w11 = w2 + w2
+    w7 = w7 + w11
+    w3 = w3 + w7
+    w7 = w0 / w3
+    w2 = w1 + w2
+    w2 = w2 / w3
+    w11 = tau[1]
+    w11 = w11 - w13
+    w0 = w2 * w0
+    w11 = w11 - w0
+    w0 = w2 * w2
+    w0 = w0 * w3
+    w1 = w1 - w0
+    w11 = w11 / w1
+    w2 = w2 * w11
+    w7 = w7 - w2
+    r0[0] = w7
+    r0[1] = w11
+    return _np.array(r0)
+
+
+def forward_dynamics_b(lead, q, qd, tau, p):
+    """forward dynamics with model friction (batch)."""
+    r0 = _np.zeros(lead + (2,))
+    w0 = tau[..., 0]
+    w1 = p[..., 2]
+    w2 = p[..., 0]
+    w3 = w1 * w2
+    w4 = 9.81
+    w5 = q[..., 0]
+    w6 = _np.cos(w5)
+    w6 = w4 * w6
+    w3 = w3 * w6
+    w7 = p[..., 3]
+    w8 = p[..., 1]
+    w9 = w7 * w8
+    w10 = q[..., 1]
+    w11 = _np.cos(w10)
+    w12 = w11 * w6
+    w10 = _np.sin(w10)
+    w5 = _np.sin(w5)
+    w4 = w4 * w5
+    w5 = qd[..., 0]
+    w13 = w5 * w2
+    w13 = w5 * w13
+    w4 = w4 - w13
+    w13 = w10 * w4
+    w12 = w12 - w13
+    w13 = w9 * w12
+    w3 = w3 + w13
+    w4 = w11 * w4
+    w6 = w10 * w6
+    w4 = w4 + w6
+    w4 = w7 * w4
+    w6 = qd[..., 1]
+    w5 = w5 + w6
+    w6 = w5 * w9
+    w5 = w5 * w6
+    w4 = w4 - w5
+    w10 = w10 * w4
+    w12 = w7 * w12
+    w12 = w11 * w12
+    w10 = w10 + w12
+    w10 = w2 * w10
+    w3 = w3 + w10
+    w0 = w0 - w3
+    w3 = p[..., 4]
+    w10 = w2 * w2
+    w1 = w1 * w10
+    w3 = w3 + w1
+    w1 = p[..., 5]
+    w8 = w8 * w8
+    w8 = w7 * w8
+    w1 = w1 + w8
+    w7 = w7 * w10
+    w7 = w1 + w7
+    w11 = w11 * w9
+    w2 = w2 * w11
+    w11 = w2 + w2
+    w7 = w7 + w11
+    w3 = w3 + w7
+    w7 = w0 / w3
+    w2 = w1 + w2
+    w2 = w2 / w3
+    w11 = tau[..., 1]
+    w11 = w11 - w13
+    w0 = w2 * w0
+    w11 = w11 - w0
+    w0 = w2 * w2
+    w0 = w0 * w3
+    w1 = w1 - w0
+    w11 = w11 / w1
+    w2 = w2 * w11
+    w7 = w7 - w2
+    r0[..., 0] = w7
+    r0[..., 1] = w11
+    return r0
+
+
+def forward_dynamics_nofriction_s(q, qd, tau, p):
+    """forward dynamics without friction (single state)."""
+    r0 = [0.0] * 2
+    w0 = tau[0]
+    w1 = p[2]
+    w2 = p[0]
+    w3 = w1 * w2
+    w4 = 9.81
+    w5 = q[0]
+    w6 = _m.cos(w5)
+    w6 = w4 * w6
+    w3 = w3 * w6
+    w7 = p[3]
+    w8 = p[1]
+    w9 = w7 * w8
+    w10 = q[1]
+    w11 = _m.cos(w10)
+    w12 = w11 * w6
+    w10 = _m.sin(w10)
+    w5 = _m.sin(w5)
+    w4 = w4 * w5
+    w5 = qd[0]
+    w13 = w5 * w2
+    w13 = w5 * w13
+    w4 = w4 - w13
+    w13 = w10 * w4
+    w12 = w12 - w13
+    w13 = w9 * w12
+    w3 = w3 + w13
+    w4 = w11 * w4
+    w6 = w10 * w6
+    w4 = w4 + w6
+    w4 = w7 * w4
+    w6 = qd[1]
+    w5 = w5 + w6
+    w6 = w5 * w9
+    w5 = w5 * w6
+    w4 = w4 - w5
+    w10 = w10 * w4
+    w12 = w7 * w12
+    w12 = w11 * w12
+    w10 = w10 + w12
+    w10 = w2 * w10
+    w3 = w3 + w10
+    w0 = w0 - w3
+    w3 = p[4]
+    w10 = w2 * w2
+    w1 = w1 * w10
+    w3 = w3 + w1
+    w1 = p[5]
+    w8 = w8 * w8
+    w8 = w7 * w8
+    w1 = w1 + w8
+    w7 = w7 * w10
+    w7 = w1 + w7
+    w11 = w11 * w9
+    w2 = w2 * w11
+    w11 = w2 + w2
+    w7 = w7 + w11
+    w3 = w3 + w7
+    w7 = w0 / w3
+    w2 = w1 + w2
+    w2 = w2 / w3
+    w11 = tau[1]
+    w11 = w11 - w13
+    w0 = w2 * w0
+    w11 = w11 - w0
+    w0 = w2 * w2
+    w0 = w0 * w3
+    w1 = w1 - w0
+    w11 = w11 / w1
+    w2 = w2 * w11
+    w7 = w7 - w2
+    r0[0] = w7
+    r0[1] = w11
+    return _np.array(r0)
+
+
+def forward_dynamics_nofriction_b(lead, q, qd, tau, p):
+    """forward dynamics without friction (batch)."""
+    r0 = _np.zeros(lead + (2,))
+    w0 = tau[..., 0]
+    w1 = p[..., 2]
+    w2 = p[..., 0]
+    w3 = w1 * w2
+    w4 = 9.81
+    w5 = q[..., 0]
+    w6 = _np.cos(w5)
+    w6 = w4 * w6
+    w3 = w3 * w6
+    w7 = p[..., 3]
+    w8 = p[..., 1]
+    w9 = w7 * w8
+    w10 = q[..., 1]
+    w11 = _np.cos(w10)
+    w12 = w11 * w6
+    w10 = _np.sin(w10)
+    w5 = _np.sin(w5)
+    w4 = w4 * w5
+    w5 = qd[..., 0]
+    w13 = w5 * w2
+    w13 = w5 * w13
+    w4 = w4 - w13
+    w13 = w10 * w4
+    w12 = w12 - w13
+    w13 = w9 * w12
+    w3 = w3 + w13
+    w4 = w11 * w4
+    w6 = w10 * w6
+    w4 = w4 + w6
+    w4 = w7 * w4
+    w6 = qd[..., 1]
+    w5 = w5 + w6
+    w6 = w5 * w9
+    w5 = w5 * w6
+    w4 = w4 - w5
+    w10 = w10 * w4
+    w12 = w7 * w12
+    w12 = w11 * w12
+    w10 = w10 + w12
+    w10 = w2 * w10
+    w3 = w3 + w10
+    w0 = w0 - w3
+    w3 = p[..., 4]
+    w10 = w2 * w2
+    w1 = w1 * w10
+    w3 = w3 + w1
+    w1 = p[..., 5]
+    w8 = w8 * w8
+    w8 = w7 * w8
+    w1 = w1 + w8
+    w7 = w7 * w10
+    w7 = w1 + w7
+    w11 = w11 * w9
+    w2 = w2 * w11
+    w11 = w2 + w2
+    w7 = w7 + w11
+    w3 = w3 + w7
+    w7 = w0 / w3
+    w2 = w1 + w2
+    w2 = w2 / w3
+    w11 = tau[..., 1]
+    w11 = w11 - w13
+    w0 = w2 * w0
+    w11 = w11 - w0
+    w0 = w2 * w2
+    w0 = w0 * w3
+    w1 = w1 - w0
+    w11 = w11 / w1
+    w2 = w2 * w11
+    w7 = w7 - w2
+    r0[..., 0] = w7
+    r0[..., 1] = w11
+    return r0
+
+
+def kinetic_energy_s(q, qd, p):
+    """kinetic energy (single state)."""
+    r0 = [0.0] * 1
+    w0 = 0.5
+    w1 = qd[0]
+    w2 = p[4]
+    w3 = p[2]
+    w4 = p[0]
+    w5 = w4 * w4
+    w3 = w3 * w5
+    w2 = w2 + w3
+    w3 = p[5]
+    w6 = p[3]
+    w7 = p[1]
+    w8 = w7 * w7
+    w8 = w6 * w8
+    w3 = w3 + w8
+    w5 = w6 * w5
+    w5 = w3 + w5
+    w8 = q[1]
+    w8 = _m.cos(w8)
+    w6 = w6 * w7
+    w8 = w8 * w6
+    w4 = w4 * w8
+    w8 = w4 + w4
+    w5 = w5 + w8
+    w2 = w2 + w5
+    w2 = w1 * w2
+    w5 = qd[1]
+    w4 = w3 + w4
+    w8 = w5 * w4
+    w2 = w2 + w8
+    w2 = w2 * w1
+    w1 = w1 * w4
+    w3 = w5 * w3
+    w1 = w1 + w3
+    w1 = w1 * w5
+    w2 = w2 + w1
+    w0 = w0 * w2
+    r0[0] = w0
+    return _np.array(r0)
+
+
+def kinetic_energy_b(lead, q, qd, p):
+    """kinetic energy (batch)."""
+    r0 = _np.zeros(lead + (1,))
+    w0 = 0.5
+    w1 = qd[..., 0]
+    w2 = p[..., 4]
+    w3 = p[..., 2]
+    w4 = p[..., 0]
+    w5 = w4 * w4
+    w3 = w3 * w5
+    w2 = w2 + w3
+    w3 = p[..., 5]
+    w6 = p[..., 3]
+    w7 = p[..., 1]
+    w8 = w7 * w7
+    w8 = w6 * w8
+    w3 = w3 + w8
+    w5 = w6 * w5
+    w5 = w3 + w5
+    w8 = q[..., 1]
+    w8 = _np.cos(w8)
+    w6 = w6 * w7
+    w8 = w8 * w6
+    w4 = w4 * w8
+    w8 = w4 + w4
+    w5 = w5 + w8
+    w2 = w2 + w5
+    w2 = w1 * w2
+    w5 = qd[..., 1]
+    w4 = w3 + w4
+    w8 = w5 * w4
+    w2 = w2 + w8
+    w2 = w2 * w1
+    w1 = w1 * w4
+    w3 = w5 * w3
+    w1 = w1 + w3
+    w1 = w1 * w5
+    w2 = w2 + w1
+    w0 = w0 * w2
+    r0[..., 0] = w0
+    return r0
+
+
+def potential_energy_s(q, p):
+    """potential energy (single state)."""
+    r0 = [0.0] * 1
+    w0 = (-9.81)
+    w1 = q[0]
+    w2 = _m.sin(w1)
+    w3 = p[2]
+    w4 = p[0]
+    w3 = w3 * w4
+    w3 = w2 * w3
+    w3 = w0 * w3
+    w5 = p[3]
+    w4 = w2 * w4
+    w4 = w5 * w4
+    w6 = q[1]
+    w7 = _m.cos(w6)
+    w2 = w2 * w7
+    w1 = _m.cos(w1)
+    w6 = _m.sin(w6)
+    w1 = w1 * w6
+    w2 = w2 + w1
+    w1 = p[1]
+    w5 = w5 * w1
+    w2 = w2 * w5
+    w4 = w4 + w2
+    w0 = w0 * w4
+    w3 = w3 + w0
+    w3 = -w3
+    r0[0] = w3
+    return _np.array(r0)
+
+
+def potential_energy_b(lead, q, p):
+    """potential energy (batch)."""
+    r0 = _np.zeros(lead + (1,))
+    w0 = (-9.81)
+    w1 = q[..., 0]
+    w2 = _np.sin(w1)
+    w3 = p[..., 2]
+    w4 = p[..., 0]
+    w3 = w3 * w4
+    w3 = w2 * w3
+    w3 = w0 * w3
+    w5 = p[..., 3]
+    w4 = w2 * w4
+    w4 = w5 * w4
+    w6 = q[..., 1]
+    w7 = _np.cos(w6)
+    w2 = w2 * w7
+    w1 = _np.cos(w1)
+    w6 = _np.sin(w6)
+    w1 = w1 * w6
+    w2 = w2 + w1
+    w1 = p[..., 1]
+    w5 = w5 * w1
+    w2 = w2 * w5
+    w4 = w4 + w2
+    w0 = w0 * w4
+    w3 = w3 + w0
+    w3 = -w3
+    r0[..., 0] = w3
+    return r0
+
+
+def jacobian_dot_base_s(q, qd, p):
+    """Jacobian time derivative of base (single state)."""
+    r0 = [0.0] * 12
+    w0 = 0.0
+    r0[0] = w0
+    r0[2] = w0
+    r0[4] = w0
+    r0[6] = w0
+    r0[8] = w0
+    r0[10] = w0
+    r0[1] = w0
+    r0[3] = w0
+    r0[5] = w0
+    r0[7] = w0
+    r0[9] = w0
+    r0[11] = w0
+    return _np.array(r0).reshape((6, 2))
+
+
+def jacobian_dot_base_b(lead, q, qd, p):
+    """Jacobian time derivative of base (batch)."""
+    r0 = _np.zeros(lead + (6, 2))
+    w0 = 0.0
+    r0[..., 0, 0] = w0
+    r0[..., 1, 0] = w0
+    r0[..., 2, 0] = w0
+    r0[..., 3, 0] = w0
+    r0[..., 4, 0] = w0
+    r0[..., 5, 0] = w0
+    r0[..., 0, 1] = w0
+    r0[..., 1, 1] = w0
+    r0[..., 2, 1] = w0
+    r0[..., 3, 1] = w0
+    r0[..., 4, 1] = w0
+    r0[..., 5, 1] = w0
+    return r0
+
+
+def jacobian_dot_qd_base_s(q, qd, p):
+    """acceleration bias of base (single state)."""
+    r0 = [0.0] * 6
+    w0 = 0.0
+    r0[0] = w0
+    r0[1] = w0
+    r0[2] = w0
+    r0[3] = w0
+    r0[4] = w0
+    r0[5] = w0
+    return _np.array(r0)
+
+
+def jacobian_dot_qd_base_b(lead, q, qd, p):
+    """acceleration bias of base (batch)."""
+    r0 = _np.zeros(lead + (6,))
+    w0 = 0.0
+    r0[..., 0] = w0
+    r0[..., 1] = w0
+    r0[..., 2] = w0
+    r0[..., 3] = w0
+    r0[..., 4] = w0
+    r0[..., 5] = w0
+    return r0
+
+
+def jacobian_dot_q1_link_s(q, qd, p):
+    """Jacobian time derivative of q1_link (single state)."""
+    r0 = [0.0] * 12
+    w0 = 0.0
+    r0[0] = w0
+    r0[2] = w0
+    r0[4] = w0
+    r0[6] = w0
+    r0[8] = w0
+    r0[10] = w0
+    r0[1] = w0
+    r0[3] = w0
+    r0[5] = w0
+    r0[7] = w0
+    r0[9] = w0
+    r0[11] = w0
+    return _np.array(r0).reshape((6, 2))
+
+
+def jacobian_dot_q1_link_b(lead, q, qd, p):
+    """Jacobian time derivative of q1_link (batch)."""
+    r0 = _np.zeros(lead + (6, 2))
+    w0 = 0.0
+    r0[..., 0, 0] = w0
+    r0[..., 1, 0] = w0
+    r0[..., 2, 0] = w0
+    r0[..., 3, 0] = w0
+    r0[..., 4, 0] = w0
+    r0[..., 5, 0] = w0
+    r0[..., 0, 1] = w0
+    r0[..., 1, 1] = w0
+    r0[..., 2, 1] = w0
+    r0[..., 3, 1] = w0
+    r0[..., 4, 1] = w0
+    r0[..., 5, 1] = w0
+    return r0
+
+
+def jacobian_dot_qd_q1_link_s(q, qd, p):
+    """acceleration bias of q1_link (single state)."""
+    r0 = [0.0] * 6
+    w0 = 0.0
+    r0[0] = w0
+    r0[1] = w0
+    r0[2] = w0
+    r0[3] = w0
+    r0[4] = w0
+    r0[5] = w0
+    return _np.array(r0)
+
+
+def jacobian_dot_qd_q1_link_b(lead, q, qd, p):
+    """acceleration bias of q1_link (batch)."""
+    r0 = _np.zeros(lead + (6,))
+    w0 = 0.0
+    r0[..., 0] = w0
+    r0[..., 1] = w0
+    r0[..., 2] = w0
+    r0[..., 3] = w0
+    r0[..., 4] = w0
+    r0[..., 5] = w0
+    return r0
+
+
+def jacobian_dot_q2_link_s(q, qd, p):
+    """Jacobian time derivative of q2_link (single state)."""
+    r0 = [0.0] * 12
+    w0 = p[0]
+    w1 = q[0]
+    w2 = _m.cos(w1)
+    w3 = qd[0]
+    w2 = w2 * w3
+    w2 = w0 * w2
+    w2 = -w2
+    r0[0] = w2
+    w1 = _m.sin(w1)
+    w1 = w1 * w3
+    w0 = w0 * w1
+    w0 = -w0
+    r0[2] = w0
+    w0 = 0.0
+    r0[4] = w0
+    r0[6] = w0
+    r0[8] = w0
+    r0[10] = w0
+    r0[1] = w0
+    r0[3] = w0
+    r0[5] = w0
+    r0[7] = w0
+    r0[9] = w0
+    r0[11] = w0
+    return _np.array(r0).reshape((6, 2))
+
+
+def jacobian_dot_q2_link_b(lead, q, qd, p):
+    """Jacobian time derivative of q2_link (batch)."""
+    r0 = _np.zeros(lead + (6, 2))
+    w0 = p[..., 0]
+    w1 = q[..., 0]
+    w2 = _np.cos(w1)
+    w3 = qd[..., 0]
+    w2 = w2 * w3
+    w2 = w0 * w2
+    w2 = -w2
+    r0[..., 0, 0] = w2
+    w1 = _np.sin(w1)
+    w1 = w1 * w3
+    w0 = w0 * w1
+    w0 = -w0
+    r0[..., 1, 0] = w0
+    w0 = 0.0
+    r0[..., 2, 0] = w0
+    r0[..., 3, 0] = w0
+    r0[..., 4, 0] = w0
+    r0[..., 5, 0] = w0
+    r0[..., 0, 1] = w0
+    r0[..., 1, 1] = w0
+    r0[..., 2, 1] = w0
+    r0[..., 3, 1] = w0
+    r0[..., 4, 1] = w0
+    r0[..., 5, 1] = w0
+    return r0
+
+
+def jacobian_dot_qd_q2_link_s(q, qd, p):
+    """acceleration bias of q2_link (single state)."""
+    r0 = [0.0] * 6
+    w0 = qd[0]
+    w1 = p[0]
+    w2 = q[0]
+    w3 = _m.cos(w2)
+    w3 = w3 * w0
+    w3 = w1 * w3
+    w3 = w0 * w3
+    w3 = -w3
+    r0[0] = w3
+    w2 = _m.sin(w2)
+    w2 = w2 * w0
+    w1 = w1 * w2
+    w0 = w0 * w1
+    w0 = -w0
+    r0[1] = w0
+    w0 = 0.0
+    r0[2] = w0
+    r0[3] = w0
+    r0[4] = w0
+    r0[5] = w0
+    return _np.array(r0)
+
+
+def jacobian_dot_qd_q2_link_b(lead, q, qd, p):
+    """acceleration bias of q2_link (batch)."""
+    r0 = _np.zeros(lead + (6,))
+    w0 = qd[..., 0]
+    w1 = p[..., 0]
+    w2 = q[..., 0]
+    w3 = _np.cos(w2)
+    w3 = w3 * w0
+    w3 = w1 * w3
+    w3 = w0 * w3
+    w3 = -w3
+    r0[..., 0] = w3
+    w2 = _np.sin(w2)
+    w2 = w2 * w0
+    w1 = w1 * w2
+    w0 = w0 * w1
+    w0 = -w0
+    r0[..., 1] = w0
+    w0 = 0.0
+    r0[..., 2] = w0
+    r0[..., 3] = w0
+    r0[..., 4] = w0
+    r0[..., 5] = w0
+    return r0
+
+
+def jacobian_dot_tip_s(q, qd, p):
+    """Jacobian time derivative of tip (single state)."""
+    r0 = [0.0] * 12
+    w0 = p[1]
+    w1 = q[1]
+    w2 = _m.cos(w1)
+    w3 = q[0]
+    w4 = _m.cos(w3)
+    w5 = qd[0]
+    w6 = w4 * w5
+    w7 = w2 * w6
+    w3 = _m.sin(w3)
+    w1 = _m.sin(w1)
+    w8 = qd[1]
+    w9 = w1 * w8
+    w10 = w3 * w9
+    w7 = w7 - w10
+    w8 = w2 * w8
+    w10 = w4 * w8
+    w5 = w3 * w5
+    w11 = w1 * w5
+    w10 = w10 - w11
+    w7 = w7 + w10
+    w7 = w0 * w7
+    w10 = p[0]
+    w11 = w10 * w6
+    w11 = w7 + w11
+    w11 = -w11
+    r0[0] = w11
+    w2 = w2 * w5
+    w4 = w4 * w9
+    w2 = w2 + w4
+    w1 = w1 * w6
+    w3 = w3 * w8
+    w1 = w1 + w3
+    w2 = w2 + w1
+    w0 = w0 * w2
+    w10 = w10 * w5
+    w10 = w0 + w10
+    w10 = -w10
+    r0[2] = w10
+    w10 = 0.0
+    r0[4] = w10
+    r0[6] = w10
+    r0[8] = w10
+    r0[10] = w10
+    w7 = -w7
+    r0[1] = w7
+    w0 = -w0
+    r0[3] = w0
+    r0[5] = w10
+    r0[7] = w10
+    r0[9] = w10
+    r0[11] = w10
+    return _np.array(r0).reshape((6, 2))
+
+
+def jacobian_dot_tip_b(lead, q, qd, p):
+    """Jacobian time derivative of tip (batch)."""
+    r0 = _np.zeros(lead + (6, 2))
+    w0 = p[..., 1]
+    w1 = q[..., 1]
+    w2 = _np.cos(w1)
+    w3 = q[..., 0]
+    w4 = _np.cos(w3)
+    w5 = qd[..., 0]
+    w6 = w4 * w5
+    w7 = w2 * w6
+    w3 = _np.sin(w3)
+    w1 = _np.sin(w1)
+    w8 = qd[..., 1]
+    w9 = w1 * w8
+    w10 = w3 * w9
+    w7 = w7 - w10
+    w8 = w2 * w8
+    w10 = w4 * w8
+    w5 = w3 * w5
+    w11 = w1 * w5
+    w10 = w10 - w11
+    w7 = w7 + w10
+    w7 = w0 * w7
+    w10 = p[..., 0]
+    w11 = w10 * w6
+    w11 = w7 + w11
+    w11 = -w11
+    r0[..., 0, 0] = w11
+    w2 = w2 * w5
+    w4 = w4 * w9
+    w2 = w2 + w4
+    w1 = w1 * w6
+    w3 = w3 * w8
+    w1 = w1 + w3
+    w2 = w2 + w1
+    w0 = w0 * w2
+    w10 = w10 * w5
+    w10 = w0 + w10
+    w10 = -w10
+    r0[..., 1, 0] = w10
+    w10 = 0.0
+    r0[..., 2, 0] = w10
+    r0[..., 3, 0] = w10
+    r0[..., 4, 0] = w10
+    r0[..., 5, 0] = w10
+    w7 = -w7
+    r0[..., 0, 1] = w7
+    w0 = -w0
+    r0[..., 1, 1] = w0
+    r0[..., 2, 1] = w10
+    r0[..., 3, 1] = w10
+    r0[..., 4, 1] = w10
+    r0[..., 5, 1] = w10
+    return r0
+
+
+def jacobian_dot_qd_tip_s(q, qd, p):
+    """acceleration bias of tip (single state)."""
+    r0 = [0.0] * 6
+    w0 = qd[0]
+    w1 = p[1]
+    w2 = q[1]
+    w3 = _m.cos(w2)
+    w4 = q[0]
+    w5 = _m.cos(w4)
+    w6 = w5 * w0
+    w7 = w3 * w6
+    w4 = _m.sin(w4)
+    w2 = _m.sin(w2)
+    w8 = qd[1]
+    w9 = w2 * w8
+    w10 = w4 * w9
+    w7 = w7 - w10
+    w10 = w3 * w8
+    w11 = w5 * w10
+    w12 = w4 * w0
+    w13 = w2 * w12
+    w11 = w11 - w13
+    w7 = w7 + w11
+    w7 = w1 * w7
+    w11 = p[0]
+    w13 = w11 * w6
+    w13 = w7 + w13
+    w13 = w0 * w13
+    w7 = w8 * w7
+    w13 = w13 + w7
+    w13 = -w13
+    r0[0] = w13
+    w3 = w3 * w12
+    w5 = w5 * w9
+    w3 = w3 + w5
+    w2 = w2 * w6
+    w4 = w4 * w10
+    w2 = w2 + w4
+    w3 = w3 + w2
+    w1 = w1 * w3
+    w11 = w11 * w12
+    w11 = w1 + w11
+    w0 = w0 * w11
+    w8 = w8 * w1
+    w0 = w0 + w8
+    w0 = -w0
+    r0[1] = w0
+    w0 = 0.0
+    r0[2] = w0
+    r0[3] = w0
+    r0[4] = w0
+    r0[5] = w0
+    return _np.array(r0)
+
+
+def jacobian_dot_qd_tip_b(lead, q, qd, p):
+    """acceleration bias of tip (batch)."""
+    r0 = _np.zeros(lead + (6,))
+    w0 = qd[..., 0]
+    w1 = p[..., 1]
+    w2 = q[..., 1]
+    w3 = _np.cos(w2)
+    w4 = q[..., 0]
+    w5 = _np.cos(w4)
+    w6 = w5 * w0
+    w7 = w3 * w6
+    w4 = _np.sin(w4)
+    w2 = _np.sin(w2)
+    w8 = qd[..., 1]
+    w9 = w2 * w8
+    w10 = w4 * w9
+    w7 = w7 - w10
+    w10 = w3 * w8
+    w11 = w5 * w10
+    w12 = w4 * w0
+    w13 = w2 * w12
+    w11 = w11 - w13
+    w7 = w7 + w11
+    w7 = w1 * w7
+    w11 = p[..., 0]
+    w13 = w11 * w6
+    w13 = w7 + w13
+    w13 = w0 * w13
+    w7 = w8 * w7
+    w13 = w13 + w7
+    w13 = -w13
+    r0[..., 0] = w13
+    w3 = w3 * w12
+    w5 = w5 * w9
+    w3 = w3 + w5
+    w2 = w2 * w6
+    w4 = w4 * w10
+    w2 = w2 + w4
+    w3 = w3 + w2
+    w1 = w1 * w3
+    w11 = w11 * w12
+    w11 = w1 + w11
+    w0 = w0 * w11
+    w8 = w8 * w1
+    w0 = w0 + w8
+    w0 = -w0
+    r0[..., 1] = w0
+    w0 = 0.0
+    r0[..., 2] = w0
+    r0[..., 3] = w0
+    r0[..., 4] = w0
+    r0[..., 5] = w0
+    return r0
+
+
+def Yd_s(q, qd, qdr, qddr, p):
+    """Slotine-Li dynamic regressor (single state)."""
+    r0 = [0.0] * 40
+    w0 = 0.0
+    r0[0] = w0
+    r0[20] = w0
+    w1 = 9.81
+    w2 = q[0]
+    w3 = _m.cos(w2)
+    w3 = w1 * w3
+    r0[1] = w3
+    r0[21] = w0
+    w2 = _m.sin(w2)
+    w1 = w1 * w2
+    w2 = -w1
+    r0[2] = w2
+    r0[22] = w0
+    r0[3] = w0
+    r0[23] = w0
+    r0[4] = w0
+    r0[24] = w0
+    r0[5] = w0
+    r0[25] = w0
+    r0[6] = w0
+    r0[26] = w0
+    r0[7] = w0
+    r0[27] = w0
+    r0[8] = w0
+    r0[28] = w0
+    w2 = qddr[0]
+    r0[9] = w2
+    r0[29] = w0
+    w4 = q[1]
+    w5 = _m.sin(w4)
+    w6 = p[0]
+    w7 = w5 * w6
+    w4 = _m.cos(w4)
+    w8 = w4 * w1
+    w9 = w2 * w6
+    w3 = w3 + w9
+    w9 = w5 * w3
+    w8 = w8 + w9
+    w9 = qd[1]
+    w10 = qdr[0]
+    w11 = w10 * w6
+    w12 = w4 * w11
+    w13 = w9 * w12
+    w8 = w8 + w13
+    w13 = qd[0]
+    w13 = w13 + w9
+    w12 = w13 * w12
+    w8 = w8 - w12
+    w12 = w7 * w8
+    w6 = w4 * w6
+    w4 = w4 * w3
+    w1 = w5 * w1
+    w4 = w4 - w1
+    w5 = w5 * w11
+    w9 = w9 * w5
+    w4 = w4 - w9
+    w5 = w13 * w5
+    w4 = w4 + w5
+    w5 = w6 * w4
+    w12 = w12 + w5
+    r0[10] = w12
+    r0[30] = w0
+    w12 = qddr[1]
+    w2 = w2 + w12
+    w12 = w6 * w2
+    w5 = qdr[1]
+    w10 = w10 + w5
+    w13 = w13 * w10
+    w10 = w7 * w13
+    w12 = w12 - w10
+    w12 = w4 + w12
+    r0[11] = w12
+    r0[31] = w4
+    w7 = w7 * w2
+    w6 = w6 * w13
+    w7 = w7 + w6
+    w7 = w8 + w7
+    w7 = -w7
+    r0[12] = w7
+    w8 = -w8
+    r0[32] = w8
+    r0[13] = w0
+    r0[33] = w0
+    r0[14] = w0
+    r0[34] = w0
+    r0[15] = w0
+    r0[35] = w0
+    r0[16] = w0
+    r0[36] = w0
+    r0[17] = w0
+    r0[37] = w0
+    r0[18] = w0
+    r0[38] = w0
+    r0[19] = w2
+    r0[39] = w2
+    return _np.array(r0).reshape((2, 20))
+
+
+def Yd_b(lead, q, qd, qdr, qddr, p):
+    """Slotine-Li dynamic regressor (batch)."""
+    r0 = _np.zeros(lead + (2, 20))
+    w0 = 0.0
+    r0[..., 0, 0] = w0
+    r0[..., 1, 0] = w0
+    w1 = 9.81
+    w2 = q[..., 0]
+    w3 = _np.cos(w2)
+    w3 = w1 * w3
+    r0[..., 0, 1] = w3
+    r0[..., 1, 1] = w0
+    w2 = _np.sin(w2)
+    w1 = w1 * w2
+    w2 = -w1
+    r0[..., 0, 2] = w2
+    r0[..., 1, 2] = w0
+    r0[..., 0, 3] = w0
+    r0[..., 1, 3] = w0
+    r0[..., 0, 4] = w0
+    r0[..., 1, 4] = w0
+    r0[..., 0, 5] = w0
+    r0[..., 1, 5] = w0
+    r0[..., 0, 6] = w0
+    r0[..., 1, 6] = w0
+    r0[..., 0, 7] = w0
+    r0[..., 1, 7] = w0
+    r0[..., 0, 8] = w0
+    r0[..., 1, 8] = w0
+    w2 = qddr[..., 0]
+    r0[..., 0, 9] = w2
+    r0[..., 1, 9] = w0
+    w4 = q[..., 1]
+    w5 = _np.sin(w4)
+    w6 = p[..., 0]
+    w7 = w5 * w6
+    w4 = _np.cos(w4)
+    w8 = w4 * w1
+    w9 = w2 * w6
+    w3 = w3 + w9
+    w9 = w5 * w3
+    w8 = w8 + w9
+    w9 = qd[..., 1]
+    w10 = qdr[..., 0]
+    w11 = w10 * w6
+    w12 = w4 * w11
+    w13 = w9 * w12
+    w8 = w8 + w13
+    w13 = qd[..., 0]
+    w13 = w13 + w9
+    w12 = w13 * w12
+    w8 = w8 - w12
+    w12 = w7 * w8
+    w6 = w4 * w6
+    w4 = w4 * w3
+    w1 = w5 * w1
+    w4 = w4 - w1
+    w5 = w5 * w11
+    w9 = w9 * w5
+    w4 = w4 - w9
+    w5 = w13 * w5
+    w4 = w4 + w5
+    w5 = w6 * w4
+    w12 = w12 + w5
+    r0[..., 0, 10] = w12
+    r0[..., 1, 10] = w0
+    w12 = qddr[..., 1]
+    w2 = w2 + w12
+    w12 = w6 * w2
+    w5 = qdr[..., 1]
+    w10 = w10 + w5
+    w13 = w13 * w10
+    w10 = w7 * w13
+    w12 = w12 - w10
+    w12 = w4 + w12
+    r0[..., 0, 11] = w12
+    r0[..., 1, 11] = w4
+    w7 = w7 * w2
+    w6 = w6 * w13
+    w7 = w7 + w6
+    w7 = w8 + w7
+    w7 = -w7
+    r0[..., 0, 12] = w7
+    w8 = -w8
+    r0[..., 1, 12] = w8
+    r0[..., 0, 13] = w0
+    r0[..., 1, 13] = w0
+    r0[..., 0, 14] = w0
+    r0[..., 1, 14] = w0
+    r0[..., 0, 15] = w0
+    r0[..., 1, 15] = w0
+    r0[..., 0, 16] = w0
+    r0[..., 1, 16] = w0
+    r0[..., 0, 17] = w0
+    r0[..., 1, 17] = w0
+    r0[..., 0, 18] = w0
+    r0[..., 1, 18] = w0
+    r0[..., 0, 19] = w2
+    r0[..., 1, 19] = w2
+    return r0
+
+
+def theta_d_s(p):
+    """dynamic parameters (single state)."""
+    r0 = [0.0] * 20
+    w0 = p[2]
+    r0[0] = w0
+    w1 = p[0]
+    w2 = w0 * w1
+    r0[1] = w2
+    w2 = 0.0
+    r0[2] = w2
+    r0[3] = w2
+    w3 = p[4]
+    w4 = 2.0
+    w5 = w3 / w4
+    r0[4] = w5
+    r0[5] = w2
+    w1 = w1 * w1
+    w0 = w0 * w1
+    w5 = w5 + w0
+    r0[6] = w5
+    r0[7] = w2
+    r0[8] = w2
+    w3 = w3 + w0
+    r0[9] = w3
+    w3 = p[3]
+    r0[10] = w3
+    w0 = p[1]
+    w5 = w3 * w0
+    r0[11] = w5
+    r0[12] = w2
+    r0[13] = w2
+    w5 = p[5]
+    w4 = w5 / w4
+    r0[14] = w4
+    r0[15] = w2
+    w0 = w0 * w0
+    w3 = w3 * w0
+    w4 = w4 + w3
+    r0[16] = w4
+    r0[17] = w2
+    r0[18] = w2
+    w5 = w5 + w3
+    r0[19] = w5
+    return _np.array(r0)
+
+
+def theta_d_b(lead, p):
+    """dynamic parameters (batch)."""
+    r0 = _np.zeros(lead + (20,))
+    w0 = p[..., 2]
+    r0[..., 0] = w0
+    w1 = p[..., 0]
+    w2 = w0 * w1
+    r0[..., 1] = w2
+    w2 = 0.0
+    r0[..., 2] = w2
+    r0[..., 3] = w2
+    w3 = p[..., 4]
+    w4 = 2.0
+    w5 = w3 / w4
+    r0[..., 4] = w5
+    r0[..., 5] = w2
+    w1 = w1 * w1
+    w0 = w0 * w1
+    w5 = w5 + w0
+    r0[..., 6] = w5
+    r0[..., 7] = w2
+    r0[..., 8] = w2
+    w3 = w3 + w0
+    r0[..., 9] = w3
+    w3 = p[..., 3]
+    r0[..., 10] = w3
+    w0 = p[..., 1]
+    w5 = w3 * w0
+    r0[..., 11] = w5
+    r0[..., 12] = w2
+    r0[..., 13] = w2
+    w5 = p[..., 5]
+    w4 = w5 / w4
+    r0[..., 14] = w4
+    r0[..., 15] = w2
+    w0 = w0 * w0
+    w3 = w3 * w0
+    w4 = w4 + w3
+    r0[..., 16] = w4
+    r0[..., 17] = w2
+    r0[..., 18] = w2
+    w5 = w5 + w3
+    r0[..., 19] = w5
+    return r0
+
+
+def Yd_base_s(q, qd, qdr, qddr, p):
+    """base-parameter regressor (single state)."""
+    r0 = [0.0] * 12
+    w0 = 9.81
+    w1 = q[0]
+    w2 = _m.cos(w1)
+    w2 = w0 * w2
+    r0[0] = w2
+    w3 = 0.0
+    r0[6] = w3
+    w1 = _m.sin(w1)
+    w0 = w0 * w1
+    w1 = -w0
+    r0[1] = w1
+    r0[7] = w3
+    w1 = qddr[0]
+    r0[2] = w1
+    r0[8] = w3
+    w3 = q[1]
+    w4 = _m.cos(w3)
+    w5 = p[0]
+    w6 = w1 * w5
+    w2 = w2 + w6
+    w6 = w4 * w2
+    w3 = _m.sin(w3)
+    w7 = w3 * w0
+    w6 = w6 - w7
+    w7 = qd[1]
+    w8 = qdr[0]
+    w9 = w8 * w5
+    w10 = w3 * w9
+    w11 = w7 * w10
+    w6 = w6 - w11
+    w11 = qd[0]
+    w11 = w11 + w7
+    w10 = w11 * w10
+    w6 = w6 + w10
+    w10 = w4 * w5
+    w12 = qddr[1]
+    w1 = w1 + w12
+    w12 = w10 * w1
+    w5 = w3 * w5
+    w13 = qdr[1]
+    w8 = w8 + w13
+    w8 = w11 * w8
+    w13 = w5 * w8
+    w12 = w12 - w13
+    w12 = w6 + w12
+    r0[3] = w12
+    r0[9] = w6
+    w0 = w4 * w0
+    w3 = w3 * w2
+    w0 = w0 + w3
+    w4 = w4 * w9
+    w7 = w7 * w4
+    w0 = w0 + w7
+    w11 = w11 * w4
+    w0 = w0 - w11
+    w5 = w5 * w1
+    w10 = w10 * w8
+    w5 = w5 + w10
+    w5 = w0 + w5
+    w5 = -w5
+    r0[4] = w5
+    w0 = -w0
+    r0[10] = w0
+    r0[5] = w1
+    r0[11] = w1
+    return _np.array(r0).reshape((2, 6))
+
+
+def Yd_base_b(lead, q, qd, qdr, qddr, p):
+    """base-parameter regressor (batch)."""
+    r0 = _np.zeros(lead + (2, 6))
+    w0 = 9.81
+    w1 = q[..., 0]
+    w2 = _np.cos(w1)
+    w2 = w0 * w2
+    r0[..., 0, 0] = w2
+    w3 = 0.0
+    r0[..., 1, 0] = w3
+    w1 = _np.sin(w1)
+    w0 = w0 * w1
+    w1 = -w0
+    r0[..., 0, 1] = w1
+    r0[..., 1, 1] = w3
+    w1 = qddr[..., 0]
+    r0[..., 0, 2] = w1
+    r0[..., 1, 2] = w3
+    w3 = q[..., 1]
+    w4 = _np.cos(w3)
+    w5 = p[..., 0]
+    w6 = w1 * w5
+    w2 = w2 + w6
+    w6 = w4 * w2
+    w3 = _np.sin(w3)
+    w7 = w3 * w0
+    w6 = w6 - w7
+    w7 = qd[..., 1]
+    w8 = qdr[..., 0]
+    w9 = w8 * w5
+    w10 = w3 * w9
+    w11 = w7 * w10
+    w6 = w6 - w11
+    w11 = qd[..., 0]
+    w11 = w11 + w7
+    w10 = w11 * w10
+    w6 = w6 + w10
+    w10 = w4 * w5
+    w12 = qddr[..., 1]
+    w1 = w1 + w12
+    w12 = w10 * w1
+    w5 = w3 * w5
+    w13 = qdr[..., 1]
+    w8 = w8 + w13
+    w8 = w11 * w8
+    w13 = w5 * w8
+    w12 = w12 - w13
+    w12 = w6 + w12
+    r0[..., 0, 3] = w12
+    r0[..., 1, 3] = w6
+    w0 = w4 * w0
+    w3 = w3 * w2
+    w0 = w0 + w3
+    w4 = w4 * w9
+    w7 = w7 * w4
+    w0 = w0 + w7
+    w11 = w11 * w4
+    w0 = w0 - w11
+    w5 = w5 * w1
+    w10 = w10 * w8
+    w5 = w5 + w10
+    w5 = w0 + w5
+    w5 = -w5
+    r0[..., 0, 4] = w5
+    w0 = -w0
+    r0[..., 1, 4] = w0
+    r0[..., 0, 5] = w1
+    r0[..., 1, 5] = w1
+    return r0
+
+
+def theta_base_s(p):
+    """base parameters (single state)."""
+    r0 = [0.0] * 6
+    w0 = p[2]
+    w1 = p[0]
+    w2 = w0 * w1
+    w3 = p[3]
+    w4 = w1 * w3
+    w2 = w2 + w4
+    r0[0] = w2
+    w2 = 0.0
+    r0[1] = w2
+    w4 = p[4]
+    w1 = w1 * w1
+    w0 = w0 * w1
+    w4 = w4 + w0
+    w1 = w1 * w3
+    w4 = w4 + w1
+    r0[2] = w4
+    w4 = p[1]
+    w1 = w3 * w4
+    r0[3] = w1
+    r0[4] = w2
+    w2 = p[5]
+    w4 = w4 * w4
+    w3 = w3 * w4
+    w2 = w2 + w3
+    r0[5] = w2
+    return _np.array(r0)
+
+
+def theta_base_b(lead, p):
+    """base parameters (batch)."""
+    r0 = _np.zeros(lead + (6,))
+    w0 = p[..., 2]
+    w1 = p[..., 0]
+    w2 = w0 * w1
+    w3 = p[..., 3]
+    w4 = w1 * w3
+    w2 = w2 + w4
+    r0[..., 0] = w2
+    w2 = 0.0
+    r0[..., 1] = w2
+    w4 = p[..., 4]
+    w1 = w1 * w1
+    w0 = w0 * w1
+    w4 = w4 + w0
+    w1 = w1 * w3
+    w4 = w4 + w1
+    r0[..., 2] = w4
+    w4 = p[..., 1]
+    w1 = w3 * w4
+    r0[..., 3] = w1
+    r0[..., 4] = w2
+    w2 = p[..., 5]
+    w4 = w4 * w4
+    w3 = w3 * w4
+    w2 = w2 + w3
+    r0[..., 5] = w2
+    return r0
+
+
+def Yg_s(q, p):
+    """gravity regressor (single state)."""
+    r0 = [0.0] * 16
+    w0 = 0.0
+    r0[0] = w0
+    r0[8] = w0
+    w1 = 9.81
+    w2 = q[0]
+    w3 = _m.cos(w2)
+    w3 = w1 * w3
+    r0[1] = w3
+    r0[9] = w0
+    w2 = _m.sin(w2)
+    w1 = w1 * w2
+    w2 = -w1
+    r0[2] = w2
+    r0[10] = w0
+    r0[3] = w0
+    r0[11] = w0
+    w2 = q[1]
+    w4 = _m.sin(w2)
+    w5 = p[0]
+    w6 = w4 * w5
+    w2 = _m.cos(w2)
+    w7 = w2 * w1
+    w8 = w4 * w3
+    w7 = w7 + w8
+    w6 = w6 * w7
+    w5 = w2 * w5
+    w2 = w2 * w3
+    w4 = w4 * w1
+    w2 = w2 - w4
+    w5 = w5 * w2
+    w6 = w6 + w5
+    r0[4] = w6
+    r0[12] = w0
+    r0[5] = w2
+    r0[13] = w2
+    w7 = -w7
+    r0[6] = w7
+    r0[14] = w7
+    r0[7] = w0
+    r0[15] = w0
+    return _np.array(r0).reshape((2, 8))
+
+
+def Yg_b(lead, q, p):
+    """gravity regressor (batch)."""
+    r0 = _np.zeros(lead + (2, 8))
+    w0 = 0.0
+    r0[..., 0, 0] = w0
+    r0[..., 1, 0] = w0
+    w1 = 9.81
+    w2 = q[..., 0]
+    w3 = _np.cos(w2)
+    w3 = w1 * w3
+    r0[..., 0, 1] = w3
+    r0[..., 1, 1] = w0
+    w2 = _np.sin(w2)
+    w1 = w1 * w2
+    w2 = -w1
+    r0[..., 0, 2] = w2
+    r0[..., 1, 2] = w0
+    r0[..., 0, 3] = w0
+    r0[..., 1, 3] = w0
+    w2 = q[..., 1]
+    w4 = _np.sin(w2)
+    w5 = p[..., 0]
+    w6 = w4 * w5
+    w2 = _np.cos(w2)
+    w7 = w2 * w1
+    w8 = w4 * w3
+    w7 = w7 + w8
+    w6 = w6 * w7
+    w5 = w2 * w5
+    w2 = w2 * w3
+    w4 = w4 * w1
+    w2 = w2 - w4
+    w5 = w5 * w2
+    w6 = w6 + w5
+    r0[..., 0, 4] = w6
+    r0[..., 1, 4] = w0
+    r0[..., 0, 5] = w2
+    r0[..., 1, 5] = w2
+    w7 = -w7
+    r0[..., 0, 6] = w7
+    r0[..., 1, 6] = w7
+    r0[..., 0, 7] = w0
+    r0[..., 1, 7] = w0
+    return r0
+
+
+def theta_g_s(p):
+    """gravity parameters (single state)."""
+    r0 = [0.0] * 8
+    w0 = p[2]
+    r0[0] = w0
+    w1 = p[0]
+    w0 = w0 * w1
+    r0[1] = w0
+    w0 = 0.0
+    r0[2] = w0
+    r0[3] = w0
+    w1 = p[3]
+    r0[4] = w1
+    w2 = p[1]
+    w1 = w1 * w2
+    r0[5] = w1
+    r0[6] = w0
+    r0[7] = w0
+    return _np.array(r0)
+
+
+def theta_g_b(lead, p):
+    """gravity parameters (batch)."""
+    r0 = _np.zeros(lead + (8,))
+    w0 = p[..., 2]
+    r0[..., 0] = w0
+    w1 = p[..., 0]
+    w0 = w0 * w1
+    r0[..., 1] = w0
+    w0 = 0.0
+    r0[..., 2] = w0
+    r0[..., 3] = w0
+    w1 = p[..., 3]
+    r0[..., 4] = w1
+    w2 = p[..., 1]
+    w1 = w1 * w2
+    r0[..., 5] = w1
+    r0[..., 6] = w0
+    r0[..., 7] = w0
+    return r0
+
+
+def Yk_s(q, qd, p):
+    """kinematic regressor (single state)."""
+    r0 = [0.0] * 6
+    w0 = qd[0]
+    w1 = q[0]
+    w2 = _m.sin(w1)
+    w3 = w0 * w2
+    w3 = -w3
+    r0[0] = w3
+    w1 = _m.cos(w1)
+    w3 = w0 * w1
+    r0[2] = w3
+    w3 = q[1]
+    w4 = _m.cos(w3)
+    w5 = w2 * w4
+    w3 = _m.sin(w3)
+    w6 = w1 * w3
+    w5 = w5 + w6
+    w6 = w0 * w5
+    w7 = qd[1]
+    w5 = w7 * w5
+    w6 = w6 + w5
+    w6 = -w6
+    r0[1] = w6
+    w1 = w1 * w4
+    w2 = w2 * w3
+    w1 = w1 - w2
+    w0 = w0 * w1
+    w7 = w7 * w1
+    w0 = w0 + w7
+    r0[3] = w0
+    return _np.array(r0).reshape((3, 2))
+
+
+def Yk_b(lead, q, qd, p):
+    """kinematic regressor (batch)."""
+    r0 = _np.zeros(lead + (3, 2))
+    w0 = qd[..., 0]
+    w1 = q[..., 0]
+    w2 = _np.sin(w1)
+    w3 = w0 * w2
+    w3 = -w3
+    r0[..., 0, 0] = w3
+    w1 = _np.cos(w1)
+    w3 = w0 * w1
+    r0[..., 1, 0] = w3
+    w3 = q[..., 1]
+    w4 = _np.cos(w3)
+    w5 = w2 * w4
+    w3 = _np.sin(w3)
+    w6 = w1 * w3
+    w5 = w5 + w6
+    w6 = w0 * w5
+    w7 = qd[..., 1]
+    w5 = w7 * w5
+    w6 = w6 + w5
+    w6 = -w6
+    r0[..., 0, 1] = w6
+    w1 = w1 * w4
+    w2 = w2 * w3
+    w1 = w1 - w2
+    w0 = w0 * w1
+    w7 = w7 * w1
+    w0 = w0 + w7
+    r0[..., 1, 1] = w0
+    return r0
+
+
+def theta_k_s(p):
+    """kinematic parameters (single state)."""
+    r0 = [0.0] * 2
+    w0 = p[0]
+    r0[0] = w0
+    w0 = p[1]
+    r0[1] = w0
+    return _np.array(r0)
+
+
+def theta_k_b(lead, p):
+    """kinematic parameters (batch)."""
+    r0 = _np.zeros(lead + (2,))
+    w0 = p[..., 0]
+    r0[..., 0] = w0
+    w0 = p[..., 1]
+    r0[..., 1] = w0
+    return r0

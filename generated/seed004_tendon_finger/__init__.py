@@ -28,6 +28,11 @@ NQ_REDUCED = 3
 REDUCED_NAMES = ('j4', 'j3', 'j2')
 REDUCTION_MAP = _np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])  # q = REDUCTION_MAP @ q_ind + REDUCTION_OFFSET
 REDUCTION_OFFSET = _np.array([0.0, 0.0, 0.0, 0.0])
+THETA_D_NAMES = ('j3_link.m', 'j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.m', 'j2_link.mcx', 'j2_link.mcy', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j2_link.Izz', 'j1_link.m', 'j1_link.mcx', 'j1_link.mcy', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j1_link.Izz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
+THETA_BASE_NAMES = ('j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.mcx', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j1_link.mcx', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
+THETA_D_NAMES_REDUCED = ('j3_link.m', 'j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.m', 'j2_link.mcx', 'j2_link.mcy', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j2_link.Izz', 'j1_link.m', 'j1_link.mcx', 'j1_link.mcy', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j1_link.Izz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
+THETA_BASE_NAMES_REDUCED = ('j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.mcx', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j1_link.mcx', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
+THETA_G_NAMES = ('j3_link.m', 'j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j2_link.m', 'j2_link.mcx', 'j2_link.mcy', 'j2_link.mcz', 'j1_link.m', 'j1_link.mcx', 'j1_link.mcy', 'j1_link.mcz')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -119,3 +124,143 @@ def friction_params(p=P0):
 def tendon_params(p=P0):
     """Tendon transmission per drive coordinate (or independent joint), (..., n, 4): [pretension, backlash, stiffness, friction] (SI)."""
     return _call(_k.tendon_params_s, _k.tendon_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 4, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'base': (_k.jacobian_dot_base_s, _k.jacobian_dot_base_b), 'j1_link': (_k.jacobian_dot_j1_link_s, _k.jacobian_dot_j1_link_b), 'j2_link': (_k.jacobian_dot_j2_link_s, _k.jacobian_dot_j2_link_b), 'j3_link': (_k.jacobian_dot_j3_link_s, _k.jacobian_dot_j3_link_b), 'j4_link': (_k.jacobian_dot_j4_link_s, _k.jacobian_dot_j4_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_s, _k.jacobian_dot_qd_base_b), 'j1_link': (_k.jacobian_dot_qd_j1_link_s, _k.jacobian_dot_qd_j1_link_b), 'j2_link': (_k.jacobian_dot_qd_j2_link_s, _k.jacobian_dot_qd_j2_link_b), 'j3_link': (_k.jacobian_dot_qd_j3_link_s, _k.jacobian_dot_qd_j3_link_b), 'j4_link': (_k.jacobian_dot_qd_j4_link_s, _k.jacobian_dot_qd_j4_link_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+
+
+def forward_dynamics_reduced(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction_reduced`` (LDL^T solve). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_reduced_s, _k.forward_dynamics_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_reduced_s, _k.forward_dynamics_nofriction_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy_reduced(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_reduced_s, _k.kinetic_energy_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy_reduced(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
+    return _call(_k.potential_energy_reduced_s, _k.potential_energy_reduced_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_k.jacobian_dot_base_reduced_s, _k.jacobian_dot_base_reduced_b), 'j1_link': (_k.jacobian_dot_j1_link_reduced_s, _k.jacobian_dot_j1_link_reduced_b), 'j2_link': (_k.jacobian_dot_j2_link_reduced_s, _k.jacobian_dot_j2_link_reduced_b), 'j3_link': (_k.jacobian_dot_j3_link_reduced_s, _k.jacobian_dot_j3_link_reduced_b), 'j4_link': (_k.jacobian_dot_j4_link_reduced_s, _k.jacobian_dot_j4_link_reduced_b), 'tip': (_k.jacobian_dot_tip_reduced_s, _k.jacobian_dot_tip_reduced_b)}
+
+
+def jacobian_dot_reduced(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian_reduced`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_REDUCED_BY_FRAME, frame, 'jacobian_dot_reduced'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_REDUCED_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_reduced_s, _k.jacobian_dot_qd_base_reduced_b), 'j1_link': (_k.jacobian_dot_qd_j1_link_reduced_s, _k.jacobian_dot_qd_j1_link_reduced_b), 'j2_link': (_k.jacobian_dot_qd_j2_link_reduced_s, _k.jacobian_dot_qd_j2_link_reduced_b), 'j3_link': (_k.jacobian_dot_qd_j3_link_reduced_s, _k.jacobian_dot_qd_j3_link_reduced_b), 'j4_link': (_k.jacobian_dot_qd_j4_link_reduced_s, _k.jacobian_dot_qd_j4_link_reduced_b), 'tip': (_k.jacobian_dot_qd_tip_reduced_s, _k.jacobian_dot_qd_tip_reduced_b)}
+
+
+def jacobian_dot_qd_reduced(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_REDUCED_BY_FRAME, frame, 'jacobian_dot_qd_reduced'), (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 36): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (36,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 29): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (29,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 12): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 4, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def Yd_reduced(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 36): Yd @ theta_d_reduced(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES_REDUCED (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_reduced_s, _k.Yd_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d_reduced(p=P0):
+    """Dynamic parameters theta_d, (36,) in THETA_D_NAMES_REDUCED order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_reduced_s, _k.theta_d_reduced_b, (p, NP, 'p'))
+
+
+def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 29): Yd_base @ theta_base_reduced(p) = Yd @ theta_d (columns THETA_BASE_NAMES_REDUCED, the independent columns of Yd). Arguments as Yd_reduced."""
+    return _call(_k.Yd_base_reduced_s, _k.Yd_base_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base_reduced(p=P0):
+    """Base (identifiable) parameters, (29,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES_REDUCED; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_reduced_s, _k.theta_base_reduced_b, (p, NP, 'p'))
+
+
+def Yg_reduced(q, p=P0):
+    """Gravity regressor, (..., n, 12): G_reduced(q) = Yg @ theta_g_reduced(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
+    return _call(_k.Yg_reduced_s, _k.Yg_reduced_b, (q, 3, 'q'), (p, NP, 'p'))
+
+
+def theta_g_reduced(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_reduced_s, _k.theta_g_reduced_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -24,6 +24,9 @@ P0.flags.writeable = False
 PARAMETER_SETS = {}
 FRAMES = ('base', 'base_link', 'ee_link', 'forearm_link', 'shoulder_link', 'tip', 'tool0', 'upper_arm_link', 'wrist_1_link', 'wrist_2_link', 'wrist_3_link')
 GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
+THETA_D_NAMES = ('shoulder_link.m', 'shoulder_link.mcx', 'shoulder_link.mcy', 'shoulder_link.mcz', 'shoulder_link.Ixx', 'shoulder_link.Ixy', 'shoulder_link.Iyy', 'shoulder_link.Ixz', 'shoulder_link.Iyz', 'shoulder_link.Izz', 'upper_arm_link.m', 'upper_arm_link.mcx', 'upper_arm_link.mcy', 'upper_arm_link.mcz', 'upper_arm_link.Ixx', 'upper_arm_link.Ixy', 'upper_arm_link.Iyy', 'upper_arm_link.Ixz', 'upper_arm_link.Iyz', 'upper_arm_link.Izz', 'forearm_link.m', 'forearm_link.mcx', 'forearm_link.mcy', 'forearm_link.mcz', 'forearm_link.Ixx', 'forearm_link.Ixy', 'forearm_link.Iyy', 'forearm_link.Ixz', 'forearm_link.Iyz', 'forearm_link.Izz', 'wrist_1_link.m', 'wrist_1_link.mcx', 'wrist_1_link.mcy', 'wrist_1_link.mcz', 'wrist_1_link.Ixx', 'wrist_1_link.Ixy', 'wrist_1_link.Iyy', 'wrist_1_link.Ixz', 'wrist_1_link.Iyz', 'wrist_1_link.Izz', 'wrist_2_link.m', 'wrist_2_link.mcx', 'wrist_2_link.mcy', 'wrist_2_link.mcz', 'wrist_2_link.Ixx', 'wrist_2_link.Ixy', 'wrist_2_link.Iyy', 'wrist_2_link.Ixz', 'wrist_2_link.Iyz', 'wrist_2_link.Izz', 'wrist_3_link.m', 'wrist_3_link.mcx', 'wrist_3_link.mcy', 'wrist_3_link.mcz', 'wrist_3_link.Ixx', 'wrist_3_link.Ixy', 'wrist_3_link.Iyy', 'wrist_3_link.Ixz', 'wrist_3_link.Iyz', 'wrist_3_link.Izz')
+THETA_BASE_NAMES = ('shoulder_link.Izz', 'upper_arm_link.mcx', 'upper_arm_link.mcz', 'upper_arm_link.Ixx', 'upper_arm_link.Ixy', 'upper_arm_link.Iyy', 'upper_arm_link.Ixz', 'upper_arm_link.Iyz', 'forearm_link.mcx', 'forearm_link.mcz', 'forearm_link.Ixx', 'forearm_link.Ixy', 'forearm_link.Iyy', 'forearm_link.Ixz', 'forearm_link.Iyz', 'wrist_1_link.mcx', 'wrist_1_link.mcz', 'wrist_1_link.Ixx', 'wrist_1_link.Ixy', 'wrist_1_link.Iyy', 'wrist_1_link.Ixz', 'wrist_1_link.Iyz', 'wrist_2_link.mcx', 'wrist_2_link.mcy', 'wrist_2_link.Ixx', 'wrist_2_link.Ixy', 'wrist_2_link.Ixz', 'wrist_2_link.Iyz', 'wrist_2_link.Izz', 'wrist_3_link.mcx', 'wrist_3_link.mcz', 'wrist_3_link.Ixx', 'wrist_3_link.Ixy', 'wrist_3_link.Iyy', 'wrist_3_link.Ixz', 'wrist_3_link.Iyz')
+THETA_G_NAMES = ('shoulder_link.m', 'shoulder_link.mcx', 'shoulder_link.mcy', 'shoulder_link.mcz', 'upper_arm_link.m', 'upper_arm_link.mcx', 'upper_arm_link.mcy', 'upper_arm_link.mcz', 'forearm_link.m', 'forearm_link.mcx', 'forearm_link.mcy', 'forearm_link.mcz', 'wrist_1_link.m', 'wrist_1_link.mcx', 'wrist_1_link.mcy', 'wrist_1_link.mcz', 'wrist_2_link.m', 'wrist_2_link.mcx', 'wrist_2_link.mcy', 'wrist_2_link.mcz', 'wrist_3_link.m', 'wrist_3_link.mcx', 'wrist_3_link.mcy', 'wrist_3_link.mcz')
 
 def M(q, p=P0):
     """Inertia matrix M(q), (..., n, n) [kg·m²]. q: joint positions (..., NQ) [rad or m]."""
@@ -69,3 +72,77 @@ def jacobian(q, p=P0, frame='tip'):
 def friction_params(p=P0):
     """Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m]."""
     return _call(_k.friction_params_s, _k.friction_params_b, (p, NP, 'p'))
+
+
+def forward_dynamics(q, qd, tau, p=P0):
+    """Forward dynamics qdd = M^-1 (tau - C qd - G - friction(qd)), (..., n) [rad/s² or m/s²], friction = viscous*qd + coulomb*sign(qd) as in ``friction`` (LDL^T solve). q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_s, _k.forward_dynamics_b, (q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'))
+
+
+def forward_dynamics_nofriction(q, qd, tau, p=P0):
+    """Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: for a simulator that adds its own (stick-slip) friction torque to tau. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N]."""
+    return _call(_k.forward_dynamics_nofriction_s, _k.forward_dynamics_nofriction_b, (q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'))
+
+
+def kinetic_energy(q, qd, p=P0):
+    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'))
+
+
+def potential_energy(q, p=P0):
+    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 6, 'q'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_BY_FRAME = {'base': (_k.jacobian_dot_base_s, _k.jacobian_dot_base_b), 'base_link': (_k.jacobian_dot_base_link_s, _k.jacobian_dot_base_link_b), 'ee_link': (_k.jacobian_dot_ee_link_s, _k.jacobian_dot_ee_link_b), 'forearm_link': (_k.jacobian_dot_forearm_link_s, _k.jacobian_dot_forearm_link_b), 'shoulder_link': (_k.jacobian_dot_shoulder_link_s, _k.jacobian_dot_shoulder_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b), 'tool0': (_k.jacobian_dot_tool0_s, _k.jacobian_dot_tool0_b), 'upper_arm_link': (_k.jacobian_dot_upper_arm_link_s, _k.jacobian_dot_upper_arm_link_b), 'wrist_1_link': (_k.jacobian_dot_wrist_1_link_s, _k.jacobian_dot_wrist_1_link_b), 'wrist_2_link': (_k.jacobian_dot_wrist_2_link_s, _k.jacobian_dot_wrist_2_link_b), 'wrist_3_link': (_k.jacobian_dot_wrist_3_link_s, _k.jacobian_dot_wrist_3_link_b)}
+
+
+def jacobian_dot(q, qd, p=P0, frame='tip'):
+    """Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_BY_FRAME, frame, 'jacobian_dot'), (q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'))
+
+
+_JACOBIAN_DOT_QD_BY_FRAME = {'base': (_k.jacobian_dot_qd_base_s, _k.jacobian_dot_qd_base_b), 'base_link': (_k.jacobian_dot_qd_base_link_s, _k.jacobian_dot_qd_base_link_b), 'ee_link': (_k.jacobian_dot_qd_ee_link_s, _k.jacobian_dot_qd_ee_link_b), 'forearm_link': (_k.jacobian_dot_qd_forearm_link_s, _k.jacobian_dot_qd_forearm_link_b), 'shoulder_link': (_k.jacobian_dot_qd_shoulder_link_s, _k.jacobian_dot_qd_shoulder_link_b), 'tip': (_k.jacobian_dot_qd_tip_s, _k.jacobian_dot_qd_tip_b), 'tool0': (_k.jacobian_dot_qd_tool0_s, _k.jacobian_dot_qd_tool0_b), 'upper_arm_link': (_k.jacobian_dot_qd_upper_arm_link_s, _k.jacobian_dot_qd_upper_arm_link_b), 'wrist_1_link': (_k.jacobian_dot_qd_wrist_1_link_s, _k.jacobian_dot_qd_wrist_1_link_b), 'wrist_2_link': (_k.jacobian_dot_qd_wrist_2_link_s, _k.jacobian_dot_qd_wrist_2_link_b), 'wrist_3_link': (_k.jacobian_dot_qd_wrist_3_link_s, _k.jacobian_dot_qd_wrist_3_link_b)}
+
+
+def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
+    """Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(*_select(_JACOBIAN_DOT_QD_BY_FRAME, frame, 'jacobian_dot_qd'), (q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'))
+
+
+def Yd(q, qd, qdr, qddr, p=P0):
+    """Slotine-Li regressor Yd, (..., n, 60): Yd @ theta_d(p) = M qddr + C(q, qd) qdr + G (+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES (per moving body [m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link axes, fixed links merged; then armature, viscous, Coulomb). q: joint positions (..., NQ) [rad or m]; qd its rates; qdr, qddr reference rates and accelerations. Depends on p only through the geometry."""
+    return _call(_k.Yd_s, _k.Yd_b, (q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'))
+
+
+def theta_d(p=P0):
+    """Dynamic parameters theta_d, (60,) in THETA_D_NAMES order (SI: kg, kg·m, kg·m², N·m·s/rad, N·m), linear in each link's mass, first moment and inertia."""
+    return _call(_k.theta_d_s, _k.theta_d_b, (p, NP, 'p'))
+
+
+def Yd_base(q, qd, qdr, qddr, p=P0):
+    """Base-parameter regressor, (..., n, 36): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'))
+
+
+def theta_base(p=P0):
+    """Base (identifiable) parameters, (36,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
+
+
+def Yg(q, p=P0):
+    """Gravity regressor, (..., n, 24): G(q) = Yg @ theta_g(p) [N·m or N] (seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, mc_z] per moving body. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.Yg_s, _k.Yg_b, (q, 6, 'q'), (p, NP, 'p'))
+
+
+def theta_g(p=P0):
+    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
+
+
+def __getattr__(name):
+    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""
+    if name == 'c_backend':
+        import importlib
+        return importlib.import_module(__name__ + '.c_backend')
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -22,6 +22,16 @@ from fractions import Fraction
 import numpy as np
 
 TOL_DEPENDENT = 1e-8  # residual (unit-norm column) below which a column is in the span of the kept ones
+RANK_RTOL = 1e-10  # singular values below RANK_RTOL·s_max (unit-norm columns) are round-off
+
+
+def numerical_rank(W: np.ndarray) -> int:
+    """Rank of W with unit-norm columns, cutting singular values below RANK_RTOL·s_max.
+
+    NumPy's default cut (s_max·max(m, n)·eps) counts round-off of structurally dependent columns
+    as rank on tall regressors (seen on a kinova chain: s = 0.21 then 5.9e-14)."""
+    s = np.linalg.svd(_normalized(W), compute_uv=False)
+    return int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
 
 
 @dataclass(frozen=True)
@@ -86,8 +96,11 @@ def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BasePa
     parameters g over a fixed set of states; ``g0`` are the nominal values."""
     g0 = np.asarray(g0, dtype=float)
     W0 = stacked(g0)
-    indep = independent_columns(W0)
-    rank = np.linalg.matrix_rank(_normalized(W0))
+    rank = numerical_rank(W0)
+    for tol in (TOL_DEPENDENT, 1e-9, 1e-10, 1e-11, 1e-12):  # badly conditioned chains need a finer cut
+        indep = independent_columns(W0, tol)
+        if len(indep) == rank:
+            break
     if len(indep) != rank:
         raise ValueError(f"base parameters: greedy basis has {len(indep)} columns, numerical rank is {rank}; "
                          "the regressor is badly conditioned over the sampled states")

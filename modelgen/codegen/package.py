@@ -15,9 +15,13 @@ def package_files(model: DerivedModel, version: str, fingerprint: str, source: s
                   extra_manifest: dict | None = None) -> dict[str, str]:
     spec = model.spec
     kernels = printer("numpy")(model.routines, f"Kernels of the {spec.name} model.", version, source, spec.sha256)
+    from modelgen.codegen.c_package import c_files, manifest_entry
+    from modelgen.codegen.c_printer import c_identifier
+    extra_manifest = dict(extra_manifest or {}, c=manifest_entry(c_identifier(spec.name)))
     return {
         "__init__.py": _init_text(model, version, source),
         "_kernels.py": kernels,
+        **c_files(model, version, source),
         "manifest.json": json.dumps(manifest(model, version, fingerprint, source, extra_manifest), indent=1,
                                     sort_keys=True) + "\n",
     }
@@ -76,8 +80,12 @@ def _init_text(model: DerivedModel, version: str, source: str) -> str:
             A, _ = actuation_matrix(tree)
             lines += [f"NQ_DRIVE = {cs.n}", f"MOTOR_NAMES = {cs.names!r}",
                       f"ACTUATION = _np.array({A.tolist()!r})  # theta = ACTUATION @ q_ind; tau_joint = ACTUATION.T @ tau_motor"]
+    lines += [f"{k} = {v!r}" for k, v in model.info.get("constants", {}).items()]  # from kernel families
     lines.append("")
     lines += _wrappers(model.routines)
+    lines += ["def __getattr__(name):", '    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""',
+              "    if name == 'c_backend':", "        import importlib", "        return importlib.import_module(__name__ + '.c_backend')",
+              "    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')", "", ""]
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -114,7 +122,8 @@ def _eval(v, spec):
 
 def support_files() -> dict[str, str]:
     from modelgen.codegen.support_template import SUPPORT
-    return {"_support.py": SUPPORT}
+    from modelgen.codegen.c_package import support_text
+    return {"_support.py": SUPPORT, "_c_support.py": support_text()}
 
 
 def top_init_text() -> str:

@@ -1,7 +1,7 @@
 """Compare a generated package with Pinocchio at random states (the build gate).
 
-For each kernel the error is max|ours − ref| / max|ref| over all sampled states (a relative
-error on the kernel's own scale). Reduced and drive-space kernels are checked through the chain
+For each kernel the error is max|ours − ref| / max(max|ref|, 1e-6) over all sampled states (a
+relative error on the kernel's own scale). Reduced and drive-space kernels are checked through the chain
 rule against the full reference: M_x = Tᵀ M(Tx + c) T, C_x = Tᵀ C(q, T ẋ) T, G_x = Tᵀ G,
 τ_x = Tᵀ τ, J_x = J T.
 """
@@ -15,6 +15,9 @@ from modelgen.crosscheck.pinocchio_model import Reference, frame_id, reference_m
 from modelgen.spec.types import RobotSpec
 
 TOLERANCE = 1e-9
+# A kernel whose reference is (numerically) zero, e.g. C of a single joint, is compared
+# absolutely: errors are divided by max(max|ref|, SCALE_FLOOR).
+SCALE_FLOOR = 1e-6
 
 
 def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
@@ -23,12 +26,13 @@ def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
     d = m.createData()
     qp, vp, ap = ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)
     P = ref.perm
-    M = pin.crba(m, d, qp).copy()
+    nv = m.nv  # Eigen → NumPy drops unit dimensions: reshape everything explicitly
+    M = np.array(pin.crba(m, d, qp)).reshape(nv, nv)
     M = np.triu(M) + np.triu(M, 1).T
     out = {"M": M[np.ix_(P, P)],
-           "C": pin.computeCoriolisMatrix(m, d, qp, vp)[np.ix_(P, P)].copy(),
-           "G": pin.computeGeneralizedGravity(m, d, qp)[P].copy(),
-           "tau": pin.rnea(m, d, qp, vp, ap)[P].copy()}
+           "C": np.array(pin.computeCoriolisMatrix(m, d, qp, vp)).reshape(nv, nv)[np.ix_(P, P)],
+           "G": np.array(pin.computeGeneralizedGravity(m, d, qp)).reshape(nv)[P],
+           "tau": np.array(pin.rnea(m, d, qp, vp, ap)).reshape(nv)[P]}
     pin.computeJointJacobians(m, d, qp)
     pin.framesForwardKinematics(m, d, qp)
     Xinv = ref.X_root_base.inverse()
@@ -36,9 +40,75 @@ def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
     for f in frames:
         fid = frame_id(ref, f)
         out[f"fk:{f}"] = (Xinv * d.oMf[fid]).homogeneous
-        J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, P]
+        J = np.array(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, nv)[:, P]
         out[f"jacobian:{f}"] = np.vstack([R @ J[:3], R @ J[3:]])
     return out
+
+
+def reference_extras(ref: Reference, q, qd, frames) -> dict:
+    """Pinocchio's Jdot and classical bias Jdot qd of every frame (LOCAL_WORLD_ALIGNED), M and
+    nle = C qd + G, and the energies (kinetic with the armature's ½ Σ a qd², which Pinocchio omits)."""
+    m = ref.model
+    d = m.createData()
+    qp, vp = ref.q_pin(q), ref.v_pin(qd)
+    P, R = ref.perm, ref.X_root_base.rotation.T
+    nv = m.nv
+    M = np.array(pin.crba(m, d, qp)).reshape(nv, nv)
+    out = {"M": (np.triu(M) + np.triu(M, 1).T)[np.ix_(P, P)],
+           "nle": np.array(pin.nonLinearEffects(m, d, qp, vp)).reshape(nv)[P],
+           "kinetic": pin.computeKineticEnergy(m, d, qp, vp) + 0.5 * np.sum(m.armature[P] * qd ** 2),
+           "potential": pin.computePotentialEnergy(m, d, qp) - _potential_offset(ref)}
+    pin.computeJointJacobiansTimeVariation(m, d, qp, vp)
+    pin.forwardKinematics(m, d, qp, vp, np.zeros(m.nv))
+    pin.updateFramePlacements(m, d)
+    for f in frames:
+        fid = frame_id(ref, f)
+        dJ = np.array(pin.getFrameJacobianTimeVariation(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, nv)[:, P]
+        out[f"jacobian_dot:{f}"] = np.vstack([R @ dJ[:3], R @ dJ[3:]])
+        a = pin.getFrameClassicalAcceleration(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        out[f"jacobian_dot_qd:{f}"] = np.concatenate([R @ a.linear, R @ a.angular])
+        out[f"jacobian_scale:{f}"] = np.max(np.abs(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)),
+                                            initial=0.0)
+    return out
+
+
+def extra_pairs(pkg, ref: Reference, s: str, T, c, x, xd, p, frames) -> dict:
+    """(ours, reference) for jacobian_dot, jacobian_dot_qd, forward dynamics and energies in the
+    coordinate set with suffix ``s``: Jdot_x = Jdot(q, T xd) T, and
+    xdd = (Tᵀ M T)⁻¹ (tau_x − Tᵀ nle − friction_x) (Pinocchio's aba itself in joint space)."""
+    r = reference_extras(ref, T @ x + c, T @ xd, frames)
+    tau = np.random.default_rng(len(x)).normal(size=len(x))
+    fr = getattr(pkg, f"friction{s}")(xd, p)
+    if s == "":
+        d = ref.model.createData()
+        qp, vp = ref.q_pin(x), ref.v_pin(xd)
+        fd = {k: np.array(pin.aba(ref.model, d, qp, vp, ref.v_pin(tau - f))).reshape(-1)[ref.perm]
+              for k, f in (("", fr), ("_nofriction", 0 * fr))}
+    else:
+        Mx = T.T @ r["M"] @ T
+        fd = {k: np.linalg.solve(Mx, tau - T.T @ r["nle"] - f) for k, f in (("", fr), ("_nofriction", 0 * fr))}
+    pairs = {f"forward_dynamics{k}{s}": (getattr(pkg, f"forward_dynamics{k}{s}")(x, xd, tau, p), v)
+             for k, v in fd.items()}
+    pairs[f"kinetic_energy{s}"] = (getattr(pkg, f"kinetic_energy{s}")(x, xd, p), np.array([r["kinetic"]]))
+    pairs[f"potential_energy{s}"] = (getattr(pkg, f"potential_energy{s}")(x, p), np.array([r["potential"]]))
+    v = np.max(np.abs(T @ xd), initial=0.0)
+    for f in frames:  # a bias that is zero by structure (a link on a prismatic joint) is summed from terms |J| v²
+        scale = r[f"jacobian_scale:{f}"]
+        pairs[f"jacobian_dot{s}:{f}"] = (getattr(pkg, f"jacobian_dot{s}")(x, xd, p, frame=f), r[f"jacobian_dot:{f}"] @ T,
+                                         scale * v)
+        pairs[f"jacobian_dot_qd{s}:{f}"] = (getattr(pkg, f"jacobian_dot_qd{s}")(x, xd, p, frame=f),
+                                           r[f"jacobian_dot_qd:{f}"], scale * v * v)
+    return pairs
+
+
+def _potential_offset(ref: Reference) -> float:
+    """Pinocchio's potential is taken in the URDF root frame; ours in the spec's base frame.
+    With the base at (R, t) in the root, P_pin = P_ours − Σ m g_rootᵀ t over the moving bodies."""
+    t = ref.X_root_base.translation
+    if not np.any(t):
+        return 0.0
+    mass = sum(ref.model.inertias[i].mass for i in range(1, ref.model.njoints))
+    return float(-mass * ref.model.gravity.linear @ t)
 
 
 def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, params: dict | None = None) -> dict:
@@ -69,11 +139,12 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
             for f in frames:
                 pairs[f"fk{s}:{f}"] = (getattr(pkg, f"fk{s}")(x, p, frame=f), r[f"fk:{f}"])
                 pairs[f"jacobian{s}:{f}"] = (getattr(pkg, f"jacobian{s}")(x, p, frame=f), r[f"jacobian:{f}"] @ T)
-            for k, (ours, theirs) in pairs.items():
+            if hasattr(pkg, f"forward_dynamics{s}"):
+                pairs.update(extra_pairs(pkg, ref, s, T, c, x, xd, p, frames))
+            for k, (ours, theirs, *scale) in pairs.items():  # an optional third entry: the scale of the terms
                 errs.setdefault(k, []).append((np.max(np.abs(ours - theirs), initial=0.0),
-                                               np.max(np.abs(theirs), initial=0.0)))
-    return {k: max(e for e, _ in v) / max(max(s for _, s in v), 1e-300) if max(s for _, s in v) > 0
-            else max(e for e, _ in v) for k, v in errs.items()}
+                                               max([np.max(np.abs(theirs), initial=0.0)] + scale)))
+    return {k: max(e for e, _ in v) / max(max(s for _, s in v), SCALE_FLOOR) for k, v in errs.items()}
 
 
 def failures(errors: dict, tol: float = TOLERANCE) -> dict:

@@ -12,7 +12,12 @@ import importlib
 from pathlib import Path
 
 # CLI name -> module under modelgen.experiments
-MODULES: dict[str, str] = {}
+MODULES: dict[str, str] = {
+    "impedance-finger": "impedance_finger",
+    "max-torque-force": "max_torque_force",
+    "sync-finger": "sync_finger",
+    "astc-arms": "astc_arms",
+}
 
 
 def names() -> list[str]:

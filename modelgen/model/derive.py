@@ -18,12 +18,12 @@ from modelgen.algorithms.mass_matrix import mass_matrix
 from modelgen.ir import Routine
 from modelgen.model.context import DerivationContext
 from modelgen.model.coordinates import CoordinateSet, coordinate_sets
-from modelgen.model.families import dynamics, parameter_tables
+from modelgen.model.families import dynamics, elastic, extra_kernels, parameter_tables, regressors
 from modelgen.model.symbols import make_symbols
 from modelgen.model.tree import Tree, build_tree
 from modelgen.spec.types import RobotSpec
 
-FAMILIES = [dynamics.emit, parameter_tables.emit]
+FAMILIES = [dynamics.emit, parameter_tables.emit, extra_kernels.emit, elastic.emit, regressors.emit]
 
 
 @dataclass
@@ -60,6 +60,9 @@ def derive(spec: RobotSpec, progress=None) -> DerivedModel:
     for family in FAMILIES:
         info = family(ctx)
         if info:
+            constants = {**model.info.get("constants", {}), **info.get("constants", {})}
             model.info.update(info)
+            if constants:  # module-level constants of the package (name -> repr-able value)
+                model.info["constants"] = constants
     model.routines = ctx.routines
     return model

@@ -1,0 +1,42 @@
+"""Kinetic and potential energy of the chain.
+
+  T(q, q̇) = ½ q̇ᵀ M(q) q̇   [J]  (M includes the joint armature, so T includes the rotor energy)
+  P(q) = −Σ_i m_i gᵀ p_ci(q) [J]  over the links that move with at least one joint
+
+p_ci is the centre of mass of link i in the base frame. Links rigidly fixed to the base are left
+out (a constant), which gives P the same zero as Pinocchio's computePotentialEnergy (it sums the
+bodies of joints 1..njoints, not the universe's). Pinocchio's computeKineticEnergy has no
+armature term: T = T_pinocchio + ½ Σ armature_j q̇_j². With these, along any motion
+dT/dt + dP/dt = q̇ᵀ (τ − friction) (the power balance of M q̈ + C q̇ + G + friction = τ, using
+Ṁ − 2C skew and G = ∂P/∂q).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from modelgen.algorithms.inertia import link_inertias
+from modelgen.algorithms.spatial import sx3
+from modelgen.model.symbols import Symbols
+from modelgen.model.tree import Tree
+
+
+def kinetic_energy(M: ca.SX, qd: ca.SX) -> ca.SX:
+    """½ q̇ᵀ M q̇ [J]."""
+    return 0.5 * ca.mtimes([qd.T, M, qd])
+
+
+def potential_energy(tree: Tree, sym: Symbols, world: list) -> ca.SX:
+    """−Σ m gᵀ (p_i + R_i c_i) [J] over the links below a moving joint."""
+    g = sx3([sym.value(v) for v in tree.spec.gravity])
+    moving = [False] * len(tree.bodies)
+    for b in tree.bodies[1:]:
+        moving[b.index] = moving[b.parent] or b.coordinate is not None
+    total = ca.SX(0)
+    for b, inertia in zip(tree.bodies, link_inertias(tree, sym)):
+        if inertia is None or not moving[b.index]:
+            continue
+        m, h, _ = inertia
+        rot, p = world[b.index]
+        total = total - ca.mtimes(g.T, m * p + ca.mtimes(rot, h))
+    return total

@@ -1,0 +1,336 @@
+"""Experiment ``max-torque-force`` (seed 004): max-torque fingertip force control vs the classical
+position-based force loop, the 1-D study of Proposition 4.1, and a two-finger rotation.
+
+Plant: runtime.sim.tendon.TendonPlant on generated.seed004_tendon_finger with g = 0 (as the
+paper), tendon backlash 0.02 rad, tendon stiffness 3 N·m/rad, tendon-path dry friction 4e-3 N·m,
+joint friction 1e-4 / 2e-3 / 3e-3; the Shadow-like joint loop at 1 kHz (position PI kp 30 1/s,
+ki 200 1/s², dead band 0.005 rad = the paper's typical steady-state error; velocity P 0.02
+N·m·s/rad), joint encoders 0.2°, force sensor noise 0.02 N. Contact: spring–damper half-space
+(20 N·s/m, a fingertip pad) with Coulomb friction μ = 0.8, stiffness 400 N/m (foam orange),
+10 kN/m (rigid object), 27 kN/m (mug). Pose q = (0, 0.5, 0.5) rad; F_d along the inward normal
+n = (0.958, 0, −0.287) (both flexion joints loaded). Outer loops at T_s = 0.01 s.
+
+Set-point per run: 1.02 N step (t < 1.5 s), square 1.8 / 1.02 N (1 s each), sinusoid
+1.06–1.85 N at 0.5 Hz (3 s). Metrics on the true contact force along n.
+
+Units: k_f = 4 rad/(N·m) (the paper's 0.004 with J in mm), PI k_p = 0.2 [-], k_i = 20 1/s on
+joint-torque error (α = k_i T_s = 0.2). Baseline: k_p = 0, k_i = 3e-3 m/(N·s) (α = k_i T_s k_e =
+0.81 on 27 kN/m, the stiffest object, where one gain set must stay below 2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+NAME = "max-torque-force"
+
+TS, DT = 0.01, 1e-3
+Q0 = np.array([0.0, 0.5, 0.5])
+N_DIR = np.array([1.0, 0.0, -0.3]) / np.linalg.norm([1.0, 0.0, -0.3])
+OBJECTS = {"soft_400": 400.0, "rigid": 10e3, "stiff_27k": 27e3}
+MT = dict(k_f=4.0, k_p=0.2, k_i=20.0, min_offset=0.02)
+POS = dict(k_p=0.0, k_i=3e-3)
+LOOP = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, dz_pos=0.005)
+T_RUN = 6.5
+
+
+def _model():
+    from generated import seed004_tendon_finger as m
+    p = np.array(m.P0, dtype=float)
+    p[list(m.PARAM_NAMES).index("g")] = 0.0
+    return m, p
+
+
+def force_setpoint(t: float) -> float:
+    """F_d(t) [N]: step 1.02, square 1.8/1.02, sinusoid 1.06–1.85 at 0.5 Hz."""
+    if t < 1.5:
+        return 1.02
+    if t < 3.5:
+        return 1.8 if t < 2.5 else 1.02
+    return 1.455 - 0.395 * np.cos(2 * np.pi * 0.5 * (t - 3.5))
+
+
+def _sensors():
+    from runtime.sim.sensors import Encoder, ForceSensor, Sensors
+    return Sensors(encoder=Encoder(resolution=np.deg2rad(0.2)), extra={"force": ForceSensor(noise_std=0.02)})
+
+
+def _controller(method, m, p, **over):
+    from runtime.controllers.max_torque_force import MaxTorqueForce
+    from runtime.controllers.position_force import PositionForce
+    if method == "MAX_TORQUE":
+        return MaxTorqueForce(model=m, p=p, dt=TS, tau_limit=0.3, **{**MT, **over})
+    return PositionForce(model=m, p=p, dt=TS, tau_limit=0.3, **{**POS, **over})
+
+
+def force_run(method, stiffness, duration=T_RUN, **over):
+    """One run against an object of ``stiffness`` [N/m]; returns t, F (true, along n), F_d, log."""
+    from runtime.sim.api import Reference
+    from runtime.sim.contact import Contact
+    from runtime.sim.simulator import Simulator
+    from runtime.sim.tendon import JointPositionLoop, TendonPlant
+    m, p = _model()
+    x0 = m.fk_reduced(Q0, p)[:3, 3]
+    contact = Contact(point=x0, normal=-N_DIR, stiffness=stiffness, damping=20.0, mu=0.8)
+    plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0)
+    zero = np.zeros(3)
+    sim = Simulator(plant, _controller(method, m, p, **over), dt=DT, control_period=TS,
+                    integrator="semi_implicit", sensors=_sensors(),
+                    reference=lambda t: Reference(zero, zero, zero, extra={"force": force_setpoint(t) * N_DIR}))
+    log = sim.run(duration)
+    F = -log.signals["contact_force"] @ N_DIR
+    return log.t, F, np.array([force_setpoint(t) for t in log.t]), log
+
+
+def metrics(t, F, Fd) -> dict:
+    hold = (t > 1.0) & (t < 1.5)
+    step = t < 1.5
+    reach = np.nonzero(F[step] >= 0.9 * 1.02)[0]
+    sq = ((t > 1.8) & (t < 2.5)) | ((t > 2.8) & (t < 3.5))
+    sine = t > 4.0
+    return {"ss_err_N": float(np.mean(np.abs(F[hold] - Fd[hold]))),
+            "overshoot_N": float(max(0.0, np.max(F[step] - 1.02))),
+            "rise_s": float(t[step][reach[0]]) if len(reach) else float("nan"),
+            "max_drop_N": float(max(0.0, np.max(Fd[sq] - F[sq]))),
+            "sine_rms_N": float(np.sqrt(np.mean((F[sine] - Fd[sine]) ** 2)))}
+
+
+def alpha_study(alphas=(0.3, 0.7, 1.0, 1.3, 1.7, 1.95, 2.0, 2.2, 2.5, 3.0), A=0.3, F_d=1.5, F_0=0.5,
+                steps=20000, tol=1e-3):
+    """Prop. 4.1 on the 1-D one-sided finger: F_c = F_a − F_fr, |F_fr| ≤ A (stuck while
+    |F_a − F_c| ≤ A, else F_c = F_a ∓ A), F_a ≥ 0; integral loop F_a ← max(0, F_a + α (F_d − F_c)).
+
+    With friction the error shrinks by (α − 1) per stick–slip cycle but a cycle lasts
+    ~2A/(α ε) steps, so convergence slows as ε → 0: ``converged`` = |F_c − F_d| < tol [N] over
+    the last 1000 of ``steps`` samples."""
+    rows = []
+    for friction in (False, True):
+        a = A if friction else 0.0
+        for alpha in alphas:
+            Fc, Fa, hist = F_0, F_0, np.empty(steps)
+            for k in range(steps):
+                Fa = max(0.0, Fa + alpha * (F_d - Fc))
+                Fc = _dry(Fa, Fc, a)
+                hist[k] = Fc
+            tail = hist[-1000:]
+            rows.append({"alpha": alpha, "friction": friction, "A_N": a,
+                         "converged": bool(np.abs(tail - F_d).max() < tol),
+                         "overshoot": float(max(0.0, hist.max() - F_d)), "bound_N": max(alpha - 1, 0.0) * (F_d - F_0),
+                         "final_err_N": float(np.abs(tail - F_d).max()),
+                         "limit_cycle_amp_N": float(0.5 * (tail.max() - tail.min()))})
+    return rows
+
+
+def _dry(Fa, Fc, A):
+    if Fa - Fc > A:
+        return Fa - A
+    if Fc - Fa > A:
+        return Fa + A
+    return Fc
+
+
+def non_dominant(A=0.3, F_d=0.15, F_0=0.25, alpha=0.5, steps=300):
+    """F_d < A approached from above (F_d < F_0 < A): F_c never leaves F_0 for any F_a ≥ 0."""
+    Fc, Fa = F_0, F_0
+    for _ in range(steps):
+        Fa = max(0.0, Fa + alpha * (F_d - Fc))
+        Fc = _dry(Fa, Fc, A)
+    return {"A_N": A, "F_d_N": F_d, "F_0_N": F_0, "F_c_final_N": Fc, "F_a_final_N": Fa, "reached": abs(Fc - F_d) < 1e-3}
+
+
+def run(out: Path, progress=print) -> dict:
+    out = Path(out)
+    methods, traces = {"MAX_TORQUE": {}, "POSITION": {}}, {}
+    for method in methods:
+        for obj, k in OBJECTS.items():
+            t, F, Fd, _ = force_run(method, k)
+            methods[method][obj] = metrics(t, F, Fd)
+            traces[(method, obj)] = (t, F, Fd)
+            progress(f"  {method} {obj}: {methods[method][obj]}")
+    units = {}
+    t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5, k_f=0.004, min_offset=0.0)
+    units["kf_0.004_SI"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+                            "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
+    t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5)
+    units["kf_4_SI_(0.004_mm)"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+                                   "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
+    t, F, Fd, _ = force_run("MAX_TORQUE", 10e3, duration=1.5, k_p=10.0, k_i=30.0)
+    units["paper_kp10_ki30_literal"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+                                        "max_joint_offset_rad": float("nan"),
+                                        "overshoot_N": float(max(0.0, F.max() - 1.02))}
+    progress(f"  units: {units}")
+    alpha = alpha_study()
+    rot, rot_trace = rotation(progress)
+    figs = _figures(out, traces, alpha, rot_trace)
+    mt, pb = methods["MAX_TORQUE"], methods["POSITION"]
+    notes = [
+        "Units: with X and J in millimetres the paper's k_f = 0.004 is 4 rad/(N·m) in SI (joint offsets "
+        f"k_f Jᵀ F_d ≈ {units['kf_4_SI_(0.004_mm)']['max_joint_offset_rad']:.2f} rad). Read in SI (0.004 rad/(N·m)) "
+        f"the offsets stay at {units['kf_0.004_SI']['max_joint_offset_rad']:.1e} rad, below one encoder step "
+        "(3.5e-3 rad) and the 0.005 rad dead band: the loops never saturate and the force stays at "
+        f"{units['kf_0.004_SI']['ss_err_N']:.2f} N error.",
+        "PI gains: the paper's k_p = 10, k_i = 30 carry no units. On joint-torque error → τ_max (both N·m) the "
+        "proportional path alone has loop gain 10 per sample and the loop limit-cycles "
+        f"(ss error {units['paper_kp10_ki30_literal']['ss_err_N']:.2f} N, overshoot "
+        f"{units['paper_kp10_ki30_literal']['overshoot_N']:.2f} N on 10 kN/m); k_p must stay well below 1 (the one-sample "
+        "loop gain of τ_max → contact torque is ~1, plus the joint-loop lag). Used: k_p = 0.2, k_i = 20 1/s (α = 0.2 ≤ 1: Prop. 4.1's no-overshoot range).",
+        "The τ_max loop is per joint and one-sided on s_i·[Jᵀ(F_d − F_c)]_i, s_i = sign([Jᵀ F_d]_i) (the proof "
+        "of Prop. 4.2 applies Prop. 4.1 per joint; a scalar PI on |F| leaves a direction error); the joint "
+        "offset is at least 0.02 rad along s_i so it clears the 0.005 rad dead band and the encoder step. "
+        "Differential IK (one Newton step) keeps q_d − q_c = k_f Jᵀ F_d as in the proof; τ_c = F_c·L (the "
+        "paper's F_c/L is a typo).",
+        f"Max-torque vs position-based, ss error {mt['rigid']['ss_err_N']:.3f} vs {pb['rigid']['ss_err_N']:.3f} N "
+        f"(10 kN/m), sine rms {mt['stiff_27k']['sine_rms_N']:.3f} vs {pb['stiff_27k']['sine_rms_N']:.3f} N and "
+        f"largest drop {mt['stiff_27k']['max_drop_N']:.3f} vs {pb['stiff_27k']['max_drop_N']:.3f} N (27 kN/m), one "
+        "gain set on all three objects. The paper reports ~0.2 N precision and sharp drops for the baseline.",
+        "The baseline's error is not repeatability × stiffness (0.4 mm × 10 kN/m = 4 N would be far larger and "
+        f"grow with stiffness; measured {pb['soft_400']['ss_err_N']:.2f} / {pb['rigid']['ss_err_N']:.2f} / "
+        f"{pb['stiff_27k']['ss_err_N']:.2f} N on 400 N/m / 10 kN/m / 27 kN/m). Its set-point moves by "
+        f"k_i T_s e ≈ {POS['k_i'] * TS * 0.2 * 1e6:.0f} µm per sample for a 0.2 N error, far below one encoder "
+        f"step at the fingertip (0.2° × 70 mm ≈ {np.deg2rad(0.2) * 0.07 * 1e3:.2f} mm): the joint loop sees no "
+        "error until the integrator has ramped through the encoder step, dead band and stiction, then the joint "
+        "slips (the drops in the square column).",
+        "α study (1-D, Prop. 4.1, unit plant gain, A = 0.3 N, F_d = 1.5 N from 0.5 N, 20000 samples): every "
+        "0 < α < 2 converges, without overshoot for α ≤ 1 and within (α − 1)·error above. Without friction α ≥ 2 "
+        "does not converge (α = 2 alternates ±error forever, α > 2 grows until the one-sided clip F_a ≥ 0 bounds a "
+        "limit cycle). With friction the paper's 'does not converge for α ≥ 2' fails for "
+        + ", ".join(f"α = {r['alpha']:g}" for r in alpha if r["friction"] and r["alpha"] >= 2 and r["converged"])
+        + " (they converge, slowly: each stick–slip cycle shrinks the error but lasts ~2A/(αε) samples), while "
+        + ", ".join(f"α = {r['alpha']:g}" for r in alpha if r["friction"] and r["alpha"] >= 2 and not r["converged"])
+        + " end in bounded limit cycles.",
+        "F_d below A approached from above is not reachable: the stuck force stays at F_0 (non_dominant).",
+        "Rotation: " + rot["model"],
+    ]
+    return {"summary": "Seed 004 max-torque force control on the tendon finger (simulation).",
+            "methods": methods, "k_f_units": units, "alpha_study": alpha, "non_dominant": non_dominant(),
+            "rotation": {k: v for k, v in rot.items() if k != "model"}, "notes": notes, "figures": figs}
+
+
+K_GRASP, SQUEEZE_M, R_OBJ = 150.0, 8e-3, 0.02
+PSI_END = np.radians(20.0)
+HOLD_BELOW = 7e-3  # N·m: joint static + tendon-path friction of one joint (B_fr)
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rotation(progress=print, duration=3.5, dt=5e-4):
+    """Two fingers hold a vertical cylinder (radius 20 mm, I = 2e-5 kg·m², bearing damping
+    1e-3 N·m·s/rad, free to turn about its vertical axis only) and rotate it by 20° with the
+    pseudo-stiffness law F_d = k(X_0 − X_c), k = 150 N/m, X_0 8 mm inside the surface (1.2 N
+    squeeze), X_0 turned about the axis by ψ_d(t) (quintic 0 → 20° in 2 s). Hybrid: the flexion
+    joints run the max-torque loop on F_d; the abduction joint, whose Jᵀ F_d stays below its dry
+    friction (no dominance, Prop. 4.2 does not apply), tracks the inverse kinematics of the turned
+    surface point (letting it switch into force mode when |τ_d| crosses the threshold made the
+    object run away in a first version). Finger B is finger A
+    turned by 180° about the object axis. Each contact is the tangent plane at the contact point
+    (10 kN/m, 20 N·s/m, μ = 0.8) turned with the object (point, normal and stick anchor)."""
+    from runtime.controllers.max_torque_force import MaxTorqueForce, PseudoStiffnessGrasp
+    from runtime.sim.api import Measurement, Reference
+    from runtime.sim.contact import Contact
+    from runtime.sim.integrators import semi_implicit
+    from runtime.sim.tendon import JointPositionLoop, TendonPlant
+    m, p = _model()
+    tip = m.fk_reduced(Q0, p)[:3, 3]
+    c = tip + np.array([R_OBJ, 0.0, 0.0])
+    frames = [(np.eye(3), np.zeros(3)), (_rz(np.pi), np.array([2 * c[0], 2 * c[1], 0.0]))]
+    fingers = []
+    for R, t0 in frames:
+        c_f = R.T @ (c - t0)
+        side = R.T @ np.array([-1.0, 0.0, 0.0]) if t0[0] == 0 else R.T @ np.array([1.0, 0.0, 0.0])
+        contact = Contact(point=c_f + R_OBJ * side, normal=side, stiffness=10e3, damping=20.0, mu=0.8)
+        plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0)
+        inner = MaxTorqueForce(model=m, p=p, dt=TS, tau_limit=0.3, hold_below=HOLD_BELOW, force_joints=(False, True, True), **MT)
+        ctrl = PseudoStiffnessGrasp(controller=inner, k=K_GRASP)
+        plant.reset(), ctrl.reset()
+        sens = _sensors()
+        sens.reset(np.random.default_rng(len(fingers)))
+        x, v = plant.initial_state()
+        fingers.append({"R": R, "t": t0, "c": c_f, "side0": side, "plant": plant, "ctrl": ctrl, "sens": sens,
+                        "x": x, "v": v, "u": plant.default_command()})
+    I_o, b_o = 2e-5, 1e-3
+    psi, w = 0.0, 0.0
+    hist, ferr = [], []
+    sub = int(round(TS / dt))
+    for k in range(int(round(duration / TS)) + 1):
+        t = k * TS
+        s_ = min(t / 2.0, 1.0)
+        psi_d = PSI_END * (10 * s_ ** 3 - 15 * s_ ** 4 + 6 * s_ ** 5)
+        for f in fingers:
+            X0 = f["c"] + _rz(psi_d) @ (f["side0"] * (R_OBJ - SQUEEZE_M))
+            out = f["plant"].outputs(f["x"], f["v"])
+            q, qd, extra = f["sens"].measure(out, TS)
+            surf = f["c"] + _rz(psi_d) @ (f["side0"] * R_OBJ)
+            cmd = f["ctrl"].update(t, Measurement(q, qd, extra),
+                                   Reference(X0, np.zeros(3), np.zeros(3), extra={"position": surf}))
+            f["u"] = f["plant"].full_command(cmd)
+            if t > 0.3:
+                ferr.append(float(np.linalg.norm(f["ctrl"].last_F_d - out["force"])))
+        hist.append((t, psi, psi_d))
+        for j in range(sub):
+            tau = 0.0
+            for f in fingers:
+                pl = f["plant"]
+                pl.on_physics_step(t + j * dt, f["x"], f["v"], f["u"])
+                f["x"], f["v"] = semi_implicit(pl, f["x"], f["v"], f["u"], dt)
+                pos, J = pl._contact(f["x"][:3], f["v"][:3])
+                F_obj = -(f["R"] @ pl.contact.force(pos, J @ f["v"][:3]))   # finger on object, world
+                tau += np.cross(f["R"] @ pos + f["t"] - c, F_obj)[2]
+            w += dt * (tau - b_o * w) / I_o
+            dpsi = dt * w
+            psi += dpsi
+            Rd = _rz(dpsi)
+            for f in fingers:  # the object surface turns: contact point, normal and stick anchor
+                ct = f["plant"].contact
+                ct.point = f["c"] + Rd @ (ct.point - f["c"])
+                ct.n = Rd @ ct.n
+                ct.P_t = np.eye(3) - np.outer(ct.n, ct.n)
+                if ct.anchor is not None:
+                    ct.anchor = f["c"] + Rd @ (ct.anchor - f["c"])
+    h = np.array(hist)
+    res = {"angle_deg": float(np.degrees(psi)), "angle_cmd_deg": float(np.degrees(PSI_END)),
+           "max_force_err_N": float(max(ferr)), "rms_force_err_N": float(np.sqrt(np.mean(np.square(ferr)))),
+           "model": "vertical cylinder r = 20 mm on a damped bearing (I = 2e-5 kg·m², 1e-3 N·m·s/rad), two "
+                    "opposed seed-004 fingers, pseudo-stiffness F_d = k(X_0 − X_c) with k = 150 N/m (F = force of "
+                    "the finger on the object, so the paper's k(X_c − X_0) is the sensor-reaction form), X_0 "
+                    f"turned 20° about the axis in 2 s; flexion joints force-controlled (max-torque), abduction "
+                    f"position-controlled on the turned surface point; the object turned {np.degrees(psi):.1f}°."}
+    progress(f"  rotation: {res['angle_deg']:.2f} deg, max |F_d − F_c| {res['max_force_err_N']:.3f} N")
+    return res, (h[:, 0], h[:, 1], h[:, 2])
+
+
+def _figures(out, traces, alpha, rot_trace):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    figs = []
+    fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for ax, obj in zip(axs, OBJECTS):
+        for method in ("MAX_TORQUE", "POSITION"):
+            t, F, Fd = traces[(method, obj)]
+            ax.plot(t, F, label=method)
+        ax.plot(t, Fd, "k--", lw=0.8, label="F_d")
+        ax.set_ylabel(f"F [N] ({obj})"), ax.grid(alpha=0.3)
+    axs[0].legend(), axs[-1].set_xlabel("t [s]")
+    fig.tight_layout(), fig.savefig(out / "max_torque_force.png", dpi=110), plt.close(fig)
+    figs.append("max_torque_force.png")
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for fr, mk in ((False, "o"), (True, "s")):
+        rows = [r for r in alpha if r["friction"] == fr]
+        ax.plot([r["alpha"] for r in rows], [r["limit_cycle_amp_N"] for r in rows], mk + "-",
+                label="friction" if fr else "no friction")
+    ax.set_xlabel("α = k_I T_s"), ax.set_ylabel("final oscillation [N]"), ax.legend(), ax.grid(alpha=0.3)
+    fig.tight_layout(), fig.savefig(out / "max_torque_alpha.png", dpi=110), plt.close(fig)
+    figs.append("max_torque_alpha.png")
+    if rot_trace is not None:
+        t, psi, psi_d = rot_trace
+        fig, ax = plt.subplots(figsize=(5, 3.2))
+        ax.plot(t, np.degrees(psi), label="object"), ax.plot(t, np.degrees(psi_d), "k--", label="commanded")
+        ax.set_xlabel("t [s]"), ax.set_ylabel("rotation [deg]"), ax.legend(), ax.grid(alpha=0.3)
+        fig.tight_layout(), fig.savefig(out / "max_torque_rotation.png", dpi=110), plt.close(fig)
+        figs.append("max_torque_rotation.png")
+    return figs
