@@ -1,4 +1,4 @@
-"""Simulator physics: forward dynamics against Pinocchio, energy, sticking, differential drive."""
+"""Simulator physics: forward dynamics against Pinocchio (both backends), energy, sticking, differential drive."""
 
 import numpy as np
 import pinocchio as pin
@@ -15,11 +15,13 @@ def _ref(name):
     return reference_model(load_spec(f"specs/{name}.yaml"))
 
 
+@pytest.mark.parametrize("backend", ["numpy", "c"])
 @pytest.mark.parametrize("model", [seed000_finger, panda])
-def test_forward_dynamics_equals_pinocchio_aba(model):
+def test_forward_dynamics_equals_pinocchio_aba(model, backend):
     ref = _ref(model.NAME)
     m, d = ref.model, ref.model.createData()
-    plant = RigidPlant(model, friction=None)
+    plant = RigidPlant(model, friction=None, backend=backend)
+    assert plant.backend == backend and plant._fd is not None  # the generated forward dynamics
     rng = np.random.default_rng(1)
     for _ in range(5):
         q, v, tau = rng.uniform(-1, 1, (3, model.NQ))
@@ -28,23 +30,47 @@ def test_forward_dynamics_equals_pinocchio_aba(model):
         assert np.max(np.abs(a - a_ref)) <= 1e-9 * np.max(np.abs(a_ref))
 
 
+@pytest.mark.parametrize("backend", ["numpy", "c"])
 @pytest.mark.parametrize("model, duration", [(seed000_finger, 10.0), (panda, 10.0)])
-def test_energy_conserved_rk4(model, duration):
-    """No friction, input or damping: ½ q̇ᵀ M q̇ + potential (Pinocchio) constant to 1e-6."""
+def test_energy_conserved_rk4(model, duration, backend):
+    """No friction, input or damping: the generated kinetic_energy + potential_energy stays
+    constant to 1e-6 of the energy scale over the run (RK4, 1 ms)."""
+    q0 = np.linspace(0.3, -0.4, model.NQ)
+    qd0 = np.linspace(-0.5, 0.6, model.NQ)
+    plant = RigidPlant(model, friction=None, q0=q0, qd0=qd0, backend=backend)
+    assert plant.backend == backend
+    log = Simulator(plant, dt=1e-3, control_period=0.1).run(duration)
+    K = model.kinetic_energy(log.x, log.v)[:, 0]
+    E = K + model.potential_energy(log.x)[:, 0]
+    scale = max(abs(E[0]), K[0])
+    assert np.max(np.abs(E - E[0])) / scale < 1e-6
+    assert np.ptp(log.x[:, 0]) > 0.1  # it did move
+
+
+@pytest.mark.parametrize("model", [seed000_finger, panda])
+def test_generated_energies_equal_pinocchio_along_a_run(model):
+    """The energies the conservation test uses, checked independently at the states of a
+    simulated run: the generated kinetic_energy = ½ q̇ᵀ M_pin q̇ with Pinocchio's crba M (which
+    holds the armature; computeKineticEnergy leaves it out) and = ½ q̇ᵀ M q̇ with the generated
+    M; potential_energy = Pinocchio's computePotentialEnergy."""
     ref = _ref(model.NAME)
     m, d = ref.model, ref.model.createData()
     q0 = np.linspace(0.3, -0.4, model.NQ)
     qd0 = np.linspace(-0.5, 0.6, model.NQ)
+    log = Simulator(RigidPlant(model, friction=None, q0=q0, qd0=qd0), dt=1e-3, control_period=0.1).run(2.0)
+    K, P = model.kinetic_energy(log.x, log.v)[:, 0], model.potential_energy(log.x)[:, 0]
+    def kinetic_pin(q, v):
+        M = pin.crba(m, d, ref.q_pin(q))
+        M = np.triu(M) + np.triu(M, 1).T
+        return 0.5 * ref.v_pin(v) @ M @ ref.v_pin(v)
 
-    def energy(q, v):
-        return 0.5 * v @ model.M(q) @ v + pin.computePotentialEnergy(m, d, ref.q_pin(q))
-
-    log = Simulator(RigidPlant(model, friction=None, q0=q0, qd0=qd0), dt=1e-3,
-                    control_period=0.1).run(duration)
-    E = np.array([energy(q, v) for q, v in zip(log.x, log.v)])
-    scale = max(abs(E[0]), 0.5 * qd0 @ model.M(q0) @ qd0)
-    assert np.max(np.abs(E - E[0])) / scale < 1e-6
-    assert np.ptp(log.x[:, 0]) > 0.1  # it did move
+    K_pin = np.array([kinetic_pin(q, v) for q, v in zip(log.x, log.v)])
+    P_pin = np.array([pin.computePotentialEnergy(m, d, ref.q_pin(q)) for q in log.x])
+    K_mat = np.array([0.5 * v @ model.M(q) @ v for q, v in zip(log.x, log.v)])
+    scale = np.max(np.abs(K_pin)) + np.max(np.abs(P_pin))
+    assert np.max(np.abs(K - K_pin)) <= 1e-10 * scale
+    assert np.max(np.abs(K - K_mat)) <= 1e-10 * scale
+    assert np.max(np.abs(P - P_pin)) <= 1e-10 * scale
 
 
 def _tendon_rigid(load, static):

@@ -1,12 +1,14 @@
-"""Simulator machinery: README example, determinism, logs, divergence, timing and delay."""
+"""Simulator machinery: README example, determinism, logs, divergence, timing and delay, backends."""
 
 import re
+import types
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from generated import seed000_finger
+from generated._c_support import CompilerNotFound
 from runtime.sim import (Encoder, ForceSensor, Log, RigidPlant, Sensors, SimulationDiverged,
                          Simulator, VelocityEstimator)
 
@@ -81,3 +83,31 @@ def test_bad_timing_rejected():
     plant = RigidPlant(seed000_finger, space="drive")
     with pytest.raises(ValueError, match="control_period"):
         Simulator(plant, dt=1e-3, control_period=1.5e-3)
+
+
+class _NoCompiler(types.ModuleType):
+    """seed000_finger as seen on a machine without a C compiler: ``c_backend`` raises the
+    c_support's CompilerNotFound (as importing it does when the library must be compiled)."""
+
+    def __getattr__(self, name):
+        if name == "c_backend":
+            raise CompilerNotFound("seed000_finger: no C compiler found (test)")
+        return getattr(seed000_finger, name)
+
+
+def test_backend_auto_falls_back_to_numpy_without_a_compiler():
+    fake = _NoCompiler(seed000_finger.__name__)
+    assert RigidPlant(fake, space="drive", backend="auto").backend == "numpy"
+    assert RigidPlant(fake, space="drive", backend="numpy").backend == "numpy"
+    with pytest.raises(CompilerNotFound):
+        RigidPlant(fake, space="drive", backend="c")
+    with pytest.raises(ValueError, match="backend='fortran'"):
+        RigidPlant(seed000_finger, backend="fortran")
+
+
+def test_backends_give_the_same_run():
+    """C and NumPy kernels: the same trajectory (the kernels agree to rounding; here bitwise)."""
+    logs = [Simulator(RigidPlant(seed000_finger, space="drive", backend=b), _PD(), dt=5e-4,
+                      control_period=1e-3).run(0.3) for b in ("numpy", "c")]
+    np.testing.assert_allclose(logs[0].x, logs[1].x, rtol=0, atol=1e-12)
+    assert np.ptp(logs[0].x[:, 0]) > 1e-3

@@ -76,14 +76,60 @@ class Friction:
         self.stuck = np.zeros(self.m, dtype=bool)
         self.direction = np.zeros(self.m)
         self.hold = np.zeros(self.m)  # holding force of stuck elements at the last step start
+        self._freeze()
+
+    def _freeze(self) -> None:
+        """Fix the sliding force law for the step (direction and stuck set are held over it):
+        force(v) = D v + c, D = Aᵀ diag(viscous·sliding) A, c = Aᵀ (coulomb·direction·sliding)
+        (diagonal D as a vector when the rows are distinct unit vectors)."""
+        key = self.stuck.tobytes() + self.direction.tobytes()
+        if key == getattr(self, "_frozen", None):
+            return
+        self._frozen = key
+        self.any_stuck = bool(self.stuck.any())
+        # every coordinate held by its own stuck element: v̇ = 0 exactly, nothing to solve
+        self.all_held = (self.any_stuck and self.identity_cols is not None
+                         and len(self.identity_cols) == self.A.shape[1] and bool(self.stuck.all()))
+        sl = ~self.stuck
+        dv, cv = self.viscous * sl, self.coulomb * self.direction * sl
+        cols = self.identity_cols
+        if cols is not None:
+            n = self.A.shape[1]
+            self._Dv, self._c = np.zeros(n), np.zeros(n)
+            self._Dv[cols], self._c[cols] = dv, cv
+        else:
+            self._Dv, self._c = (self.A.T * dv) @ self.A, self.A.T @ cv
+
+    def start(self, v) -> bool:
+        """Step start, first check: when no element is a stick candidate (|v_e| > v_stick for
+        all) every element slides in the direction of its velocity; this sets that up and
+        returns False. Returns True when some element may stick: call :meth:`begin_step`."""
+        if self.smooth is not None or self.m == 0:
+            return True
+        cols = self.identity_cols
+        ve = v[cols] if cols is not None else self.A @ v
+        if np.any(np.abs(ve) <= self.v_stick):
+            return True
+        self.direction = np.sign(ve)
+        self.stuck = np.zeros(self.m, dtype=bool)
+        self.hold = np.zeros(self.m)
+        self._freeze()
+        return False
 
     # -- per step ---------------------------------------------------------------------------
     def begin_step(self, v, M, rhs):
-        """Decide stick/slip for this step. v (n,) velocity, M (n, n) mass, rhs (n,) all
-        forces except friction [N·m]. Returns v̇ at this state (n,) for reuse by the
-        integrator's first stage."""
+        """Decide stick/slip for this step. v (n,) velocity, M (n, n) mass (or a callable
+        returning it, called only when a solve needs it), rhs (n,) all forces except friction
+        [N·m]. Returns v̇ at this state (n,) for reuse by the integrator's first stage."""
+        if callable(M):
+            M = _Lazy(M)
+        a = self._decide(v, M, rhs)
+        self._freeze()
+        return a
+
+    def _decide(self, v, M, rhs):
         if self.smooth is not None or self.m == 0:
-            return np.linalg.solve(M, rhs - self.force(v))
+            return np.linalg.solve(_get(M), rhs - self.force(v))
         ve = self.A @ v
         cand = np.abs(ve) <= self.v_stick
         self.direction = np.sign(ve)
@@ -92,7 +138,7 @@ class Friction:
         while True:
             r = rhs - self._slide_force(v, ~cand)
             if not cand.any():
-                return np.linalg.solve(M, r)
+                return np.linalg.solve(_get(M), r)
             a, f = self._held(M, r, cand)
             ratio = np.where(cand, np.abs(f) / np.maximum(self.static, 1e-300), 0.0)
             worst = int(np.argmax(ratio))
@@ -121,22 +167,30 @@ class Friction:
         """Generalized friction force of the sliding elements (n,), left-hand side [N·m]."""
         if self.m == 0:
             return np.zeros_like(v)
-        return self._slide_force(v, ~self.stuck)
+        if self.smooth is not None:
+            return self._slide_force(v, ~self.stuck)
+        if self.identity_cols is not None:
+            return self._Dv * v + self._c
+        return self._Dv @ v + self._c
 
     def _held(self, M, rhs, stuck):
         """v̇ and element forces f (m,) with the ``stuck`` elements held: M v̇ + Aₛᵀ f = rhs,
         Aₛ v̇ = 0."""
         f = np.zeros(self.m)
-        n = M.shape[0]
+        n = len(rhs)
         if self.identity_cols is not None:
             sc = self.identity_cols[stuck]
             free = np.ones(n, dtype=bool)
             free[sc] = False
             a = np.zeros(n)
-            if free.any():
-                a[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
+            if not free.any():  # all held: v̇ = 0, f = rhs (M never needed)
+                f[stuck] = rhs[sc]
+                return a, f
+            M = _get(M)
+            a[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
             f[stuck] = rhs[sc] - M[sc] @ a
             return a, f
+        M = _get(M)
         As = self.A[stuck]
         k = As.shape[0]
         K = np.zeros((n + k, n + k))
@@ -148,7 +202,7 @@ class Friction:
     def accel(self, M, rhs) -> np.ndarray:
         """v̇ from M v̇ = rhs − Aₛᵀ f with the stuck elements held (aₑᵀ v̇ = 0).
         rhs includes the sliding friction already (rhs = τ − h − force(v))."""
-        if not self.stuck.any():
+        if not self.any_stuck:
             return np.linalg.solve(M, rhs)
         return self._held(M, rhs, self.stuck)[0]
 
@@ -157,8 +211,9 @@ class Friction:
         M: (n, n) mass or a callable returning it (only needed for non-unit maps)."""
         if self.smooth is not None or self.m == 0:
             return v
-        ve = self.A @ v
-        stop = (~self.stuck & (self.direction * ve <= 0)) | self.stuck
+        cols = self.identity_cols
+        ve = v[cols] if cols is not None else self.A @ v
+        stop = (self.direction * ve <= 0) | self.stuck
         if not stop.any():
             return v
         if self.identity_cols is not None:
@@ -169,6 +224,21 @@ class Friction:
         MiAt = np.linalg.solve(M() if callable(M) else M, Ak.T)
         lam = _solve(Ak @ MiAt, Ak @ v)
         return v - MiAt @ lam
+
+
+class _Lazy:
+    """A mass matrix evaluated on first use (held-friction steps often never need it)."""
+
+    def __init__(self, fn):
+        self.fn, self.value = fn, None
+
+
+def _get(M):
+    if isinstance(M, _Lazy):
+        if M.value is None:
+            M.value = M.fn()
+        return M.value
+    return M
 
 
 def _solve(K, b):

@@ -13,52 +13,24 @@ and offers the same small interface to the integrators (``integrators.py``):
 - ``outputs(x, v)``: true signals in the controller's space ('q', 'qd', extras);
 - ``signals(x, v)``: internal signals for the log.
 
-All dynamics come from the generated kernels (M, tau, G, fk, jacobian in joint, ``_reduced`` or
-``_drive`` coordinates): h = tau(x, v, 0) = C v + G. The M v̇ = rhs solve uses the generated
-``forward_dynamics`` when the package has it (checked against the solve once at construction),
-otherwise numpy.linalg.solve on the generated M.
+All dynamics come from the generated kernels (M, tau, G, fk, jacobian, forward_dynamics_nofriction
+in joint, ``_reduced`` or ``_drive`` coordinates): h = tau(x, v, 0) = C v + G. While no friction
+element is stuck, v̇ is one call of the generated ``forward_dynamics_nofriction`` (the
+simulator's own friction force is added to τ; checked against the M solve once at construction);
+a stuck element, a contact treated implicitly or a package without it uses the generated M and
+tau with numpy.linalg.solve.
+
+Backend (every plant's ``backend=`` argument, ``backend.py``): 'auto' (default: C kernels when
+they load, else NumPy), 'c' or 'numpy'.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .backend import _checked_fd, kernels, raw_kernel, select_backend
 from .contact import Contact
 from .friction import Friction, elements_for
-
-_SUFFIX = {"joint": "", "reduced": "_reduced", "drive": "_drive"}
-
-
-def kernels(model, space: str):
-    """The generated functions of ``model`` in coordinate ``space``, as a dict."""
-    if space not in _SUFFIX:
-        raise ValueError(f"space={space!r}: expected one of {sorted(_SUFFIX)}")
-    s = _SUFFIX[space]
-    if not hasattr(model, "M" + s):
-        raise ValueError(f"model {model.NAME} has no {space} coordinates (no M{s})")
-    k = {name: getattr(model, name + s) for name in ("M", "tau", "G", "fk", "jacobian")}
-    k["fd"] = getattr(model, "forward_dynamics" + s, None)
-    k["n"] = {"joint": model.NQ, "reduced": getattr(model, "NQ_REDUCED", None),
-              "drive": getattr(model, "NQ_DRIVE", None)}[space]
-    k["names"] = {"joint": model.JOINT_NAMES, "reduced": getattr(model, "REDUCED_NAMES", None),
-                  "drive": getattr(model, "MOTOR_NAMES", None)}[space]
-    return k
-
-
-def _checked_fd(fd, M_fn, tau_fn, n, p):
-    """The generated forward_dynamics(q, qd, tau, p) if present and equal to the M-solve at a
-    test state, else None (so a different signature never silently changes the physics)."""
-    if fd is None:
-        return None
-    rng = np.random.default_rng(0)
-    q, v, t = rng.normal(size=n), rng.normal(size=n), rng.normal(size=n)
-    try:
-        a = np.asarray(fd(q, v, t, p))
-    except Exception:
-        return None
-    ref = np.linalg.solve(M_fn(q, p), t - tau_fn(q, v, np.zeros(n), p))
-    return fd if a.shape == (n,) and np.allclose(a, ref, rtol=1e-9, atol=1e-12) else None
-
 
 def make_friction(model, space, p, friction, n):
     """friction='model' (the generated tables), None/False (off), a Friction, or a dict
@@ -97,19 +69,24 @@ class RigidPlant:
     contact : a :class:`Contact` at frame ``frame``, or None.
     tau_ext : (n,) constant generalized load added to the command [N·m].
     q0, qd0 : initial state (n,) in ``space``.
+    backend : 'auto' | 'c' | 'numpy', see :func:`select_backend` (``self.backend`` says which
+        one is used).
     """
 
     def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
-                 contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None):
+                 contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None,
+                 backend="auto"):
         self.model, self.space = model, space
         self.p = np.array(model.P0 if p is None else p, dtype=float)
-        k = kernels(model, space)
+        mod, self.backend = select_backend(model, backend)
+        k = kernels(mod, space)
         self.n, self.names = k["n"], list(k["names"])
         self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
         self._fd = _checked_fd(k["fd"], self._M, self._tau, self.n, self.p)
         self.gravity, self.frame, self.contact = bool(gravity), frame, contact
         self.friction = make_friction(model, space, self.p, friction, self.n)
         self.tau_ext = np.zeros(self.n) if tau_ext is None else np.asarray(tau_ext, dtype=float).reshape(self.n)
+        self._has_ext = bool(np.any(self.tau_ext != 0))
         self.q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float).reshape(self.n)
         self.qd0 = np.zeros(self.n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(self.n)
         self.nu = self.n
@@ -142,7 +119,7 @@ class RigidPlant:
 
     def applied(self, x, v, u):
         """Generalized applied force u + tau_ext + Jᵀ F (n,) [N·m], no friction, no C v + G."""
-        a = u + self.tau_ext
+        a = u + self.tau_ext if self._has_ext else np.asarray(u, dtype=float)
         if self.contact is not None:
             a = a + self._contact_force(x, v)[0]
         return a
@@ -152,28 +129,32 @@ class RigidPlant:
         return self.applied(x, v, u) - self._bias(x, v)
 
     def begin_step(self, x, v, u) -> None:
-        """Evaluate M, C v + G and the applied forces once at the step start, decide friction
-        stick/slip, and keep v̇ for the integrator's first stage."""
-        M, bias, app = self._M(x, self.p), self._bias(x, v), self.applied(x, v, u)
-        self._start = (x, v, M, bias, app, None)
-        if self.friction is not None:
-            self._start = (x, v, M, bias, app, self.friction.begin_step(v, M, app - bias))
+        """Decide friction stick/slip at the step start. Only when an element may stick are M,
+        C v + G and the applied forces evaluated here (the held v̇ is kept for the first
+        stage); otherwise every stage is one forward-dynamics call."""
+        fr = self.friction
+        if fr is not None and fr.start(v):
+            bias, app = self._bias(x, v), self.applied(x, v, u)
+            self._start = (x, v, fr.begin_step(v, lambda: self._M(x, self.p), app - bias), None, bias, app)
+        else:
+            self._start = (x, v, None, None, None, None)
 
     def _at_start(self, x, v):
         s = self._start
         return s is not None and s[0] is x and s[1] is v
 
     def accel(self, x, v, u):
-        if self._at_start(x, v):
-            _, _, M, bias, app, a0 = self._start
-            if a0 is not None:
-                return a0
-            return np.linalg.solve(M, app - bias)
+        s = self._start
+        if s is not None and s[2] is not None and s[0] is x and s[1] is v:
+            return s[2]
+        fr = self.friction
+        if fr is not None and fr.all_held:  # every coordinate stuck: v̇ = 0 exactly
+            return np.zeros(self.n)
         a = self.applied(x, v, u)
         fr = self.friction
         if fr is not None:
             a = a - fr.force(v)
-            if fr.stuck.any():
+            if fr.any_stuck:
                 return fr.accel(self._M(x, self.p), a - self._bias(x, v))
         if self._fd is not None:  # generated straight-line M⁻¹(τ − C v − G)
             return self._fd(x, v, a if self.gravity else a + self._G(x, self.p), self.p)
@@ -184,14 +165,16 @@ class RigidPlant:
         with K, D the contact stiffness and damping mapped to coordinates (Jᵀ K J, Jᵀ D J)."""
         if not self._at_start(x, v):
             self.begin_step(x, v, u)
-        _, _, M, bias, app, a0 = self._start
         KD = None
         if self.contact is not None:
             X = self._fk(x, self.p, self.frame)
             J = self._J(x, self.p, self.frame)[:3]
             KD = self.contact.stiffness_matrices(X[:3, 3])
         if KD is None:
-            return a0 if a0 is not None else np.linalg.solve(M, app - bias)
+            return self.accel(x, v, u)
+        _, _, _, M, bias, app = self._start
+        if M is None:
+            M, bias, app = self._M(x, self.p), self._bias(x, v), self.applied(x, v, u)
         K, D = J.T @ KD[0] @ J, J.T @ KD[1] @ J
         r = app - bias - h * (K @ v)
         Mh = M + h * D + h * h * K
@@ -232,21 +215,38 @@ class MultiRigidPlant:
 
     Positions are stacked robot by robot (x = [q_1, …, q_k], n = k·NQ); the command is (k·NQ,)
     or (k, NQ) joint torques; ``outputs`` gives q, qd as (k, NQ) and, per robot, the world
-    position of ``frame`` (base + fk) as 'x' (k, 3). One batched M and one batched tau call per
-    evaluation (p broadcast per robot).
+    position of ``frame`` (base + fk) as 'x' (k, 3). Without friction v̇ is the generated
+    forward_dynamics_nofriction of all robots: one batched call with the NumPy kernels, one C
+    call per robot with the C backend (the C batch entry costs more per call in ctypes argument
+    conversion than k ≤ 8 single-state calls; same C code, same numbers). With friction: one
+    batched M and one batched tau call (p broadcast per robot) and the block-diagonal solve.
 
     Parameters
     ----------
     model : generated package; P : (k, NP) parameters; bases : (k, 3) base positions [m].
     friction : None or 'model' (each robot's friction_params, exact sticking).
+    backend : 'auto' | 'c' | 'numpy', see :func:`select_backend`.
     """
 
-    def __init__(self, model, P, *, bases=None, q0=None, qd0=None, friction=None, frame="tip"):
+    SINGLE_CALLS_UP_TO = 8  # C backend: per-robot calls up to this many robots, batched beyond
+
+    def __init__(self, model, P, *, bases=None, q0=None, qd0=None, friction=None, frame="tip",
+                 backend="auto"):
         self.model = model
         self.P = np.atleast_2d(np.asarray(P, dtype=float))
         self.k, self.nq = self.P.shape[0], model.NQ
         if self.P.shape[1] != model.NP:
             raise ValueError(f"P: expected shape (k, {model.NP}), got {self.P.shape}")
+        self._kern, self.backend = select_backend(model, backend)
+        self._Prows = [np.ascontiguousarray(r) for r in self.P]
+        fd = getattr(self._kern, "forward_dynamics_nofriction", None)
+        self._fd = _checked_fd(fd, self._kern.M, self._kern.tau, self.nq, self._Prows[0]) if fd is not None else None
+        self._single = self.backend == "c" and self.k <= self.SINGLE_CALLS_UP_TO
+        self._raw_fd = None
+        if self._single and self._fd is not None:
+            z = np.linspace(0.1, 0.9, self.nq)
+            self._raw_fd = raw_kernel(self._kern, "forward_dynamics_nofriction", self._fd,
+                                      (z, -z, 2 * z, self._Prows[0]), (self.nq,))
         self.n = self.nu = self.k * self.nq
         self.bases = np.zeros((self.k, 3)) if bases is None else np.asarray(bases, dtype=float).reshape(self.k, 3)
         shp = (self.k, self.nq)
@@ -274,8 +274,8 @@ class MultiRigidPlant:
 
     def _Mr(self, x, v, u):
         q, qd = x.reshape(self.k, self.nq), v.reshape(self.k, self.nq)
-        M = self.model.M(q, self.P)
-        r = np.reshape(u, (self.k, self.nq)) - self.model.tau(q, qd, self._zero, self.P)
+        M = self._kern.M(q, self.P)
+        r = np.reshape(u, (self.k, self.nq)) - self._kern.tau(q, qd, self._zero, self.P)
         return M, r
 
     def _block(self, M):
@@ -290,7 +290,27 @@ class MultiRigidPlant:
             M, r = self._Mr(x, v, u)
             self.friction.begin_step(v, self._block(M), r.reshape(-1))
 
+    def _forward(self, x, v, u):
+        """v̇ (n,) of all robots without friction: the generated forward_dynamics_nofriction."""
+        k, nq, fd = self.k, self.nq, self._fd
+        if self._single:
+            X = np.ascontiguousarray(x, dtype=float).reshape(k, nq)
+            V = np.ascontiguousarray(v, dtype=float).reshape(k, nq)
+            U = np.ascontiguousarray(u, dtype=float).reshape(k, nq)
+            out = np.empty((k, nq))
+            raw = self._raw_fd
+            if raw is not None:  # rows of C-contiguous float64 (k, nq) arrays: exact sizes
+                for i, pr in enumerate(self._Prows):
+                    raw(X[i], V[i], U[i], pr, out[i])
+            else:
+                for i, pr in enumerate(self._Prows):
+                    out[i] = fd(X[i], V[i], U[i], pr)
+            return out.reshape(-1)
+        return fd(x.reshape(k, nq), v.reshape(k, nq), np.reshape(u, (k, nq)), self.P).reshape(-1)
+
     def accel(self, x, v, u):
+        if self.friction is None and self._fd is not None:
+            return self._forward(x, v, u)
         M, r = self._Mr(x, v, u)
         if self.friction is not None:
             r = r.reshape(-1) - self.friction.force(v)
@@ -307,8 +327,12 @@ class MultiRigidPlant:
 
     def outputs(self, x, v) -> dict:
         q = x.reshape(self.k, self.nq)
-        X = self.model.fk(q, self.P, self.frame)
-        return {"q": q, "qd": v.reshape(self.k, self.nq), "x": X[:, :3, 3] + self.bases}
+        if self._single:
+            fk, fr = self._kern.fk, self.frame
+            pos = np.array([fk(q[i], pr, fr)[:3, 3] for i, pr in enumerate(self._Prows)])
+        else:
+            pos = self._kern.fk(q, self.P, self.frame)[:, :3, 3]
+        return {"q": q, "qd": v.reshape(self.k, self.nq), "x": pos + self.bases}
 
     def signals(self, x, v) -> dict:
         return {}

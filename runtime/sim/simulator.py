@@ -89,6 +89,9 @@ class Simulator:
         n_ctrl = int(round(duration / self.T))
         u = self.u0
         tick = getattr(plant, "on_physics_step", None)
+        accepted = getattr(plant, "nu_accepted", (plant.nu,))
+        full_command = getattr(plant, "full_command", None)
+        step, dt, limit2 = self.step, self.dt, self.limit * self.limit
         for k in range(n_ctrl + 1):
             t = k * self.T
             out = plant.outputs(x, v)
@@ -97,11 +100,11 @@ class Simulator:
                 if ref_fn is None:
                     ref_fn = zero_reference(np.shape(q))
                 cmd = np.asarray(self.controller.update(t, Measurement(q, qd, extra), ref_fn(t)), dtype=float)
-                if cmd.size not in getattr(plant, "nu_accepted", (plant.nu,)):
+                if cmd.size not in accepted:
                     raise ValueError(f"controller command: expected {plant.nu} values, got shape {cmd.shape}")
-                if hasattr(plant, "full_command"):
-                    cmd = plant.full_command(cmd)
-                if not np.all(np.isfinite(cmd)):
+                if full_command is not None:
+                    cmd = full_command(cmd)
+                if not np.isfinite(cmd).all():
                     raise SimulationDiverged(f"controller returned a non-finite command at t={t:.6g} s: {cmd}")
             else:
                 cmd = self.u0
@@ -115,10 +118,13 @@ class Simulator:
                 break
             for s in range(self.substeps):
                 if tick is not None:
-                    tick(t + s * self.dt, x, v, u)
-                x, v = self.step(plant, x, v, u, self.dt)
-                if not (np.abs(x).max() < self.limit and np.abs(v).max() < self.limit):  # NaN fails too
-                    self._diverged(t + (s + 1) * self.dt, x, v)
+                    tick(t + s * dt, x, v, u)
+                x, v = step(plant, x, v, u, dt)
+                # Σ state² < limit² implies every |state| < limit (one cheap test per step);
+                # otherwise the exact test (NaN fails both)
+                if not (float(np.vdot(x, x)) + float(np.vdot(v, v)) < limit2) and not (
+                        np.abs(x).max() < self.limit and np.abs(v).max() < self.limit):
+                    self._diverged(t + (s + 1) * dt, x, v)
         return log.finish()
 
     def _diverged(self, t, x, v):

@@ -94,16 +94,17 @@ class TendonPlant(_TwoMass):
         (command = actuator torque τ_a (n,)).
     actuator_inertia J_a [kg·m²], actuator_damping b_a [N·m·s/rad], pretension_stiffness k_p
         [N·m/rad]: not in the paper; chosen small against the link (docs in module).
+    backend : 'auto' | 'c' | 'numpy' kernels (plants.select_backend).
     """
 
     def __init__(self, model, *, p=None, inner_loop: JointPositionLoop | None = None, friction="model",
                  gravity=True, clamp_link=False, contact=None, frame="tip", q0=None, theta0=None,
-                 actuator_inertia=1e-4, actuator_damping=1e-3, pretension_stiffness=0.0):
+                 actuator_inertia=1e-4, actuator_damping=1e-3, pretension_stiffness=0.0, backend="auto"):
         if not hasattr(model, "tendon_params"):
             raise ValueError(f"model {model.NAME} has no tendon_params (no tendon transmission)")
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
         self.A = np.eye(kernels_n(model, space))
-        self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0)
+        self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend)
         Tp = np.asarray(model.tendon_params(self.p))
         n = self.n
         if Tp.shape[0] != n:

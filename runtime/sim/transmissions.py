@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .backend import kernels, select_backend
 from .contact import Contact
 from .friction import Friction, elements_for
-from .plants import kernels
 
 
 class _TwoMass:
@@ -20,10 +20,11 @@ class _TwoMass:
 
     contact: Contact | None = None
 
-    def _setup(self, model, space, p, gravity, clamp_link, contact, frame, q0, theta0):
+    def _setup(self, model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend="auto"):
         self.model, self.space = model, space
         self.p = np.array(model.P0 if p is None else p, dtype=float)
-        k = kernels(model, space)
+        mod, self.backend = select_backend(model, backend)
+        k = kernels(mod, space)
         self.n, self.names = k["n"], list(k["names"])
         self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
         self.gravity, self.clamp_link, self.contact, self.frame = bool(gravity), bool(clamp_link), contact, frame
@@ -148,15 +149,16 @@ class ElasticPlant(_TwoMass):
     from elastic_params(p) (columns stiffness, motor_inertia, motor_damping). The joint-torque
     sensor reads τ_s per drive coordinate ('tau_sensor', N·m) and Aᵀ τ_s ('tau_joint').
     ``clamp_link=True`` holds the link fixed (test rig). Motor friction: motor_friction_params.
+    ``backend``: 'auto' | 'c' | 'numpy' kernels (plants.select_backend).
     """
 
     def __init__(self, model, *, p=None, friction="model", gravity=True, clamp_link=False,
-                 contact=None, frame="tip", q0=None, theta0=None):
+                 contact=None, frame="tip", q0=None, theta0=None, backend="auto"):
         if not hasattr(model, "elastic_params"):
             raise ValueError(f"model {model.NAME} has no elastic_params (no elastic transmission)")
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
         self.A = np.asarray(getattr(model, "ACTUATION", np.eye(kernels(model, space)["n"])), dtype=float)
-        self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0)
+        self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend)
         E = np.asarray(model.elastic_params(self.p))
         self.K, self.Jm, self.Bm = E[:, 0].copy(), E[:, 1].copy(), E[:, 2].copy()
         n = self.n
