@@ -65,8 +65,9 @@ void pendulum_M_batch(size_t n, const double *q, size_t q_step, const double *p,
 void pendulum_G(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3;
+    const double w4 = cos(q[0]);
     w0 = q[0];
-    w0 = cos(w0);
+    w0 = w4;
     w1 = (-9.81);
     w2 = p[1];
     w3 = p[0];

@@ -141,12 +141,18 @@ int main(int argc, char **argv)
             if (a == "qdd" || a == "qddr") return qdd[s].data();
             return P.data();
         };
+        // argument pointers resolved once per state, outside the timed loop (Pinocchio's calls
+        // index their state vectors directly; name lookups must not be timed on our side only)
+        std::vector<std::vector<const double *>> A_(ns, std::vector<const double *>(nin));
+        for (int s = 0; s < ns; ++s)
+            for (int j = 0; j < nin; ++j) A_[s][j] = ptr(args[j], s);
         std::function<void(int)> body;
-        if (nin == 1) body = [&, sym](int s) { ((K1)sym)(ptr(args[0], s), out.data()); sink += out[0]; };
-        else if (nin == 2) body = [&, sym](int s) { ((K2)sym)(ptr(args[0], s), ptr(args[1], s), out.data()); sink += out[0]; };
-        else if (nin == 3) body = [&, sym](int s) { ((K3)sym)(ptr(args[0], s), ptr(args[1], s), ptr(args[2], s), out.data()); sink += out[0]; };
-        else if (nin == 4) body = [&, sym](int s) { ((K4)sym)(ptr(args[0], s), ptr(args[1], s), ptr(args[2], s), ptr(args[3], s), out.data()); sink += out[0]; };
-        else if (nin == 5) body = [&, sym](int s) { ((K5)sym)(ptr(args[0], s), ptr(args[1], s), ptr(args[2], s), ptr(args[3], s), ptr(args[4], s), out.data()); sink += out[0]; };
+        double *o = out.data();
+        if (nin == 1) body = [&, sym, o](int s) { const double *const *a = A_[s].data(); ((K1)sym)(a[0], o); sink += o[0]; };
+        else if (nin == 2) body = [&, sym, o](int s) { const double *const *a = A_[s].data(); ((K2)sym)(a[0], a[1], o); sink += o[0]; };
+        else if (nin == 3) body = [&, sym, o](int s) { const double *const *a = A_[s].data(); ((K3)sym)(a[0], a[1], a[2], o); sink += o[0]; };
+        else if (nin == 4) body = [&, sym, o](int s) { const double *const *a = A_[s].data(); ((K4)sym)(a[0], a[1], a[2], a[3], o); sink += o[0]; };
+        else if (nin == 5) body = [&, sym, o](int s) { const double *const *a = A_[s].data(); ((K5)sym)(a[0], a[1], a[2], a[3], a[4], o); sink += o[0]; };
         else { std::cerr << "kernel " << name << ": " << nin << " inputs unsupported\n"; return 2; }
         std::printf("c_%s %.1f\n", name.c_str(), time_ns(body, ns));
     }

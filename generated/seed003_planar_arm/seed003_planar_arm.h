@@ -23,7 +23,7 @@ extern "C" {
  *   in  q: 2 doubles [rad or m]
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 2x2 row-major (4 doubles)
- *   16 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   17 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed003_planar_arm_M(const double *q, const double *p, double *out);
 void seed003_planar_arm_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -33,7 +33,7 @@ void seed003_planar_arm_M_batch(size_t n, const double *q, size_t q_step, const 
  *   in  qd: 2 doubles [rad/s or m/s]
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 2x2 row-major (4 doubles)
- *   18 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   20 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed003_planar_arm_C(const double *q, const double *qd, const double *p, double *out);
 void seed003_planar_arm_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -153,7 +153,7 @@ void seed003_planar_arm_friction_params_batch(size_t n, const double *p, size_t 
  *   in  tau: 2 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 2 doubles
- *   57 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   58 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed003_planar_arm_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed003_planar_arm_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -164,7 +164,7 @@ void seed003_planar_arm_forward_dynamics_batch(size_t n, const double *q, size_t
  *   in  tau: 2 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 2 doubles
- *   57 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   58 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed003_planar_arm_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed003_planar_arm_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -174,7 +174,7 @@ void seed003_planar_arm_forward_dynamics_nofriction_batch(size_t n, const double
  *   in  qd: 2 doubles [rad/s or m/s]
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   26 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   27 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed003_planar_arm_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void seed003_planar_arm_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

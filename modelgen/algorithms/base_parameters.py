@@ -82,13 +82,14 @@ def _solve_K(W: np.ndarray, indep: list[int], dep: list[int]) -> np.ndarray:
 
 
 def snap(x: float, max_den: int = 100, rel: float = 1e-9) -> float:
-    """x rounded to a simple fraction p/q (q ≤ max_den) when within rel, else to 12 digits."""
+    """x rounded to a simple fraction p/q (q ≤ max_den) when within rel, else to 15 digits
+    (12 digits cost 5e-10 relative torque error on badly conditioned random chains)."""
     if abs(x) < 1e-12:
         return 0.0
     f = Fraction(x).limit_denominator(max_den)
     if abs(float(f) - x) <= rel * max(1.0, abs(x)):
         return float(f)
-    return float(f"{x:.12g}")
+    return float(f"{x:.15g}")
 
 
 def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BaseParameters:

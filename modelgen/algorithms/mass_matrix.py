@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 
 from modelgen.algorithms.inertia import armatures, link_inertias
-from modelgen.algorithms.spatial import add_inertia, cross, dot_axis, sx3, transform_inertia
+from modelgen.algorithms.spatial import cross, dot_axis, moved_inertia, sx3
 from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
@@ -23,8 +23,7 @@ def composite_inertias(tree: Tree, sym: Symbols, local: list) -> list:
     for b in reversed(tree.bodies[1:]):
         if comp[b.index] is None:
             continue
-        moved = transform_inertia(local[b.index], comp[b.index])
-        comp[b.parent] = moved if comp[b.parent] is None else add_inertia(comp[b.parent], moved)
+        comp[b.parent] = moved_inertia(local[b.index], comp[b.index], onto=comp[b.parent])
     return comp
 
 

@@ -99,5 +99,44 @@ def transform_inertia(placement, body: tuple) -> tuple:
     return m, rh + m * p, i_new
 
 
+def moved_inertia(placement, body: tuple, onto: tuple | None = None) -> tuple:
+    """Express (m, h, I_o) of a child in its parent frame through placement (R, p), plus ``onto``
+    (a body already in the parent frame, e.g. the parent link itself), if given:
+    h' = R h + m p;  I' = R I Rᵀ + m(pᵀp 1 − p pᵀ) + 2(pᵀRh) 1 − p (Rh)ᵀ − (Rh) pᵀ.
+
+    Entry by entry, only the upper triangle (I' is symmetric): diagonal i gets m Σ_{k≠i} p_k² +
+    2 Σ_{k≠i} p_k (Rh)_k, entry (i, j) gets −m p_i p_j − p_i (Rh)_j − p_j (Rh)_i. Constant terms
+    (numeric inertias and offsets) are added first, so they fold into one constant per entry."""
+    rot, p = placement
+    m, h, io = body
+    rh = ca.mtimes(rot, h)
+    rio = ca.mtimes(rot, io)
+    ent = {}
+    for i in range(3):
+        for j in range(i, 3):
+            terms = [] if onto is None else [onto[2][i, j]]
+            if i == j:
+                others = [k for k in range(3) if k != i]
+                terms += [m * sum((p[k] * p[k] for k in others[1:]), p[others[0]] * p[others[0]]),
+                          sum(((2 * p[k]) * rh[k] for k in others[1:]), (2 * p[others[0]]) * rh[others[0]])]
+            else:  # factors ordered so that constant coefficients (−p_i, 2 p_k) fold
+                terms += [-(m * (p[i] * p[j])), (-p[i]) * rh[j], (-p[j]) * rh[i]]
+            terms.append(sum((rio[i, k] * rot[j, k] for k in range(1, 3)), rio[i, 0] * rot[j, 0]))
+            ent[i, j] = sum_constants_first(terms)
+    i_new = ca.vertcat(*[ca.horzcat(*[ent[min(i, j), max(i, j)] for j in range(3)]) for i in range(3)])
+    h_new = ca.vertcat(*[sum_constants_first(([] if onto is None else [onto[1][i]]) + [m * p[i], rh[i]])
+                         for i in range(3)])
+    return (m if onto is None else onto[0] + m), h_new, i_new
+
+
+def sum_constants_first(terms: list) -> ca.SX:
+    """Σ terms with the constant ones summed first (one folded constant), then the others in order."""
+    terms = [ca.SX(t) for t in terms]
+    const = [t for t in terms if t.is_constant()]
+    rest = [t for t in terms if not t.is_constant()]
+    ordered = ([sum(const[1:], const[0])] if const else []) + rest
+    return sum(ordered[1:], ordered[0])
+
+
 def add_inertia(a: tuple, b: tuple) -> tuple:
     return a[0] + b[0], a[1] + b[1], a[2] + b[2]

@@ -109,9 +109,20 @@ def print_function(prefix: str, r: Routine) -> str:
     for k, o in enumerate(r.outputs):
         for flat in sorted(set(range(o.size)) - r.written(k)):
             lines.append(f"    {outs[k]}[{flat}] = 0.0;")
+    trig = _input_trig(r)
+    for (op, a, i), name in trig.items():
+        lines.append(f"    const double {name} = {op}({ins[a]}[{i}]);")
+    holds: dict[int, tuple[int, int]] = {}  # register -> input entry it holds (as last written)
     for ins_ in r.body:
         w = f"w{ins_.out}"
+        if ins_.op in ("sin", "cos") and (ins_.op, *holds.get(ins_.args[0], (-1, -1))) in trig:
+            lines.append(f"    {w} = {trig[(ins_.op, *holds[ins_.args[0]])]};")
+            holds.pop(ins_.out, None)
+            continue
+        if ins_.op != "output":
+            holds.pop(ins_.out, None)
         if ins_.op == "input":
+            holds[ins_.out] = ins_.index
             lines.append(f"    {w} = {ins[ins_.index[0]]}[{ins_.index[1]}];")
         elif ins_.op == "const":
             lines.append(f"    {w} = {literal(ins_.value)};")
@@ -127,6 +138,26 @@ def print_function(prefix: str, r: Routine) -> str:
               f"    for (i = 0; i < n; ++i) {{  /* output size {sizes} */",
               f"        {prefix}_{r.name}({call});", "    }", "}"]
     return "\n".join(lines) + "\n"
+
+
+def _input_trig(r: Routine) -> dict:
+    """{(op, input, index): C name} for every sin/cos taken directly of an input entry (a joint
+    angle), in order of first use. They are evaluated once at the top of the function (where the
+    compiler pairs each sin/cos into one sincos call), before any other value is live: a libm call
+    in the middle of the body makes the compiler spill every live register around it."""
+    holds: dict[int, tuple[int, int]] = {}
+    found = set()
+    for ins_ in r.body:
+        if ins_.op in ("sin", "cos") and ins_.args[0] in holds:
+            found.add((ins_.op, *holds[ins_.args[0]]))
+        if ins_.op != "output":
+            holds.pop(ins_.out, None)
+        if ins_.op == "input":
+            holds[ins_.out] = ins_.index
+    # fresh registers above every register of the body (no clash: inputs never look like w<k>)
+    base = 1 + max((ins_.out for ins_ in r.body), default=-1)
+    order = sorted(found, key=lambda t: (t[1], t[2], t[0] != "sin"))
+    return {key: f"w{base + k}" for k, key in enumerate(order)}
 
 
 def _banner(prefix: str, title: str, version: str, source: str, sha: str) -> str:
