@@ -17,6 +17,7 @@ import shutil
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -73,6 +74,8 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
     fingerprint = generator_fingerprint()
     _write_support(out)
     names: dict[str, str] = {}
+    pool = ThreadPoolExecutor(max_workers=2)
+    pending: list[_Staged] = []
     for i, path in enumerate(specs, 1):
         tag = f"[{i}/{len(specs)}]"
         shown = shown_path(Path(path))
@@ -103,13 +106,27 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
             result.skipped.append(spec.name)
             continue
         try:
-            timing = _build_one(spec, out, fingerprint, urdf_sha, verify, tag, log, compile_c)
-            result.built.append(spec.name)
-            result.timings[spec.name] = timing
+            staged = _stage(spec, out, fingerprint, urdf_sha, tag)
         except ModelgenError as exc:
             log(f"{tag} {spec.name}: FAILED, previous output kept\n{exc}")
             result.failed[spec.name] = str(exc)
+            continue
+        # the C compiler runs in the background while the next model is derived
+        staged.compiling = pool.submit(_compile, staged.pkg_dir, spec.name) if compile_c else None
+        pending.append(staged)
+        while len(pending) > 2:
+            _finish(pending.pop(0), verify, log, result)
+    for staged in pending:
+        _finish(staged, verify, log, result)
+    pool.shutdown()
     return result
+
+
+def _compile(folder: Path, name: str) -> tuple[bool, str, float]:
+    from modelgen.codegen.c_package import compile_package
+    t = time.perf_counter()
+    ok, note = compile_package(folder, name)
+    return ok, note, time.perf_counter() - t
 
 
 def _urdf_sha(spec) -> str | None:
@@ -145,43 +162,59 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: str, log, compile_c: bool = True) -> dict:
+@dataclass
+class _Staged:
+    """A derived model written to a staging folder, waiting for its C compile and the gate."""
+
+    spec: object
+    model: object
+    stage: Path
+    out: Path
+    tag: str
+    t_derive: float
+    compiling: object = None
+
+    @property
+    def pkg_dir(self) -> Path:
+        return self.stage / self.spec.name
+
+
+def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
+    """Derive ``spec`` and write its package into a fresh staging folder inside ``out``."""
     from modelgen.codegen.package import package_files
     from modelgen.model.derive import derive
     t0 = time.perf_counter()
-    count = [0]
 
     def progress(kernel):
-        count[0] += 1
         if sys.stdout.isatty():
             print(f"\r{tag} {spec.name}: deriving {kernel:<40}", end="", flush=True)
     try:
         model = derive(spec, progress)
     except (ValueError, NotImplementedError, RuntimeError) as exc:
         raise BuildError(f"derivation failed: {exc}") from None
+    finally:
+        if sys.stdout.isatty():
+            print("\r" + " " * 80 + "\r", end="")
     t_derive = time.perf_counter() - t0
-    if sys.stdout.isatty():
-        print("\r" + " " * 80 + "\r", end="")
     source = spec.source  # as shown to the user: relative to the working directory (the project root)
-    extra = {"urdf_sha256": urdf_sha}
-    files = package_files(model, modelgen.__version__, fingerprint, source, extra)
+    files = package_files(model, modelgen.__version__, fingerprint, source, {"urdf_sha256": urdf_sha})
     stage = Path(tempfile.mkdtemp(dir=out, prefix=f".stage-{spec.name}-"))
+    (stage / spec.name).mkdir()
+    for name, text in files.items():
+        (stage / spec.name / name).write_text(text)
+    return _Staged(spec, model, stage, out, tag, t_derive)
+
+
+def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
+    """Wait for the compile, run the Pinocchio gate (NumPy and C), swap the package in place."""
+    spec, model = st.spec, st.model
     try:
-        pkg_dir = stage / spec.name
-        pkg_dir.mkdir()
-        for name, text in files.items():
-            (pkg_dir / name).write_text(text)
-        t_c = time.perf_counter()
-        c_ok, c_note = False, "C not compiled (--no-c)"
-        if compile_c:
-            from modelgen.codegen.c_package import compile_package
-            c_ok, c_note = compile_package(pkg_dir, spec.name)
-        t_c = time.perf_counter() - t_c
+        c_ok, c_note, t_c = st.compiling.result() if st.compiling else (False, "C not compiled (--no-c)", 0.0)
         t1 = time.perf_counter()
         ops = sum(r.op_count for r in model.routines)
         if verify:
             from modelgen.crosscheck.verify import error_table, failures, verify_package
-            pkg = import_staged(stage, spec.name, out)
+            pkg = import_staged(st.stage, spec.name, st.out)
             errors = verify_package(pkg, spec)
             if c_ok:  # the C backend passes the same gate
                 errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
@@ -190,13 +223,19 @@ def _build_one(spec, out: Path, fingerprint: str, urdf_sha, verify: bool, tag: s
                 raise VerificationError(f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
                                         f"use --no-verify to write it anyway\n{error_table(bad)}")
         t_verify = time.perf_counter() - t1
-        _swap(pkg_dir, out / spec.name)
+        _swap(st.pkg_dir, st.out / spec.name)
+    except ModelgenError as exc:
+        log(f"{st.tag} {spec.name}: FAILED, previous output kept\n{exc}")
+        result.failed[spec.name] = str(exc)
+        return
     finally:
-        shutil.rmtree(stage, ignore_errors=True)
-    log(f"{tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {t_derive:.2f} s"
+        shutil.rmtree(st.stage, ignore_errors=True)
+    log(f"{st.tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {st.t_derive:.2f} s"
         + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)")
         + f"; {c_note}" + (f" in {t_c:.2f} s" if c_ok else ""))
-    return {"derive_s": t_derive, "verify_s": t_verify, "kernels": len(model.routines), "ops": ops}
+    result.built.append(spec.name)
+    result.timings[spec.name] = {"derive_s": st.t_derive, "verify_s": t_verify, "compile_s": t_c,
+                                 "kernels": len(model.routines), "ops": ops}
 
 
 def import_staged(stage: Path, name: str, out: Path | None = None):
