@@ -62,6 +62,7 @@ class Api:
     name: str
     doc: str
     frame: str | None = None
+    scalar: bool = False  # the routine's (1,) output is returned as a scalar (shape (...))
 
 
 @dataclass(frozen=True)

@@ -68,8 +68,8 @@ def check_against_pinocchio(pkg, spec, rng, n_states=3):
                 assert rel(getattr(pkg, f"jacobian_dot_qd{s}")(x, xd, frame=f), acc) < 1e-9, (s, f)
             qp, vp = ref.q_pin(q), ref.v_pin(qd)
             arm = 0.5 * np.sum(m.armature[ref.perm] * qd ** 2)
-            assert rel(getattr(pkg, f"kinetic_energy{s}")(x, xd)[0], pin.computeKineticEnergy(m, d, qp, vp) + arm) < 1e-9
-            assert rel(getattr(pkg, f"potential_energy{s}")(x)[0], pin.computePotentialEnergy(m, d, qp)) < 1e-9
+            assert rel(getattr(pkg, f"kinetic_energy{s}")(x, xd), pin.computeKineticEnergy(m, d, qp, vp) + arm) < 1e-9
+            assert rel(getattr(pkg, f"potential_energy{s}")(x), pin.computePotentialEnergy(m, d, qp)) < 1e-9
             tau_q = rng.normal(size=pkg.NQ)  # a joint torque, mapped to the set's forces, so that aba applies
             if s == "":
                 fr = pkg.friction(xd)
@@ -150,7 +150,7 @@ def test_power_balance_along_trajectory(models, name, suffix, friction):
     n = getattr(pkg, f"NQ{suffix.upper()}")
     fd = getattr(pkg, f"forward_dynamics{suffix}" if friction else f"forward_dynamics_nofriction{suffix}")
     fr = getattr(pkg, f"friction{suffix}") if friction else (lambda xd: 0 * xd)
-    energy = lambda x, xd: (getattr(pkg, f"kinetic_energy{suffix}")(x, xd) + getattr(pkg, f"potential_energy{suffix}")(x))[0]
+    energy = lambda x, xd: (getattr(pkg, f"kinetic_energy{suffix}")(x, xd) + getattr(pkg, f"potential_energy{suffix}")(x))
     tau = np.linspace(-0.5, 0.7, n) * (np.abs(pkg.G(np.full(pkg.NQ, 0.3))).max() + 1e-3)
     signs = set()
 
@@ -203,7 +203,7 @@ def test_elastic_energy_is_conserved_without_input(models):
     def energy(s):
         q, th, qd, thd = np.split(s, 4)
         e = th - A @ q
-        return (pkg.kinetic_energy(q, qd) + pkg.potential_energy(q))[0] + 0.5 * (K @ e**2 + Jm @ thd**2)
+        return (pkg.kinetic_energy(q, qd) + pkg.potential_energy(q)) + 0.5 * (K @ e**2 + Jm @ thd**2)
 
     def rhs(y):
         s = y[:-1]

@@ -40,8 +40,8 @@ def test_energy_conserved_rk4(model, duration, backend):
     plant = RigidPlant(model, friction=None, q0=q0, qd0=qd0, backend=backend)
     assert plant.backend == backend
     log = Simulator(plant, dt=1e-3, control_period=0.1).run(duration)
-    K = model.kinetic_energy(log.x, log.v)[:, 0]
-    E = K + model.potential_energy(log.x)[:, 0]
+    K = model.kinetic_energy(log.x, log.v)
+    E = K + model.potential_energy(log.x)
     scale = max(abs(E[0]), K[0])
     assert np.max(np.abs(E - E[0])) / scale < 1e-6
     assert np.ptp(log.x[:, 0]) > 0.1  # it did move
@@ -58,7 +58,7 @@ def test_generated_energies_equal_pinocchio_along_a_run(model):
     q0 = np.linspace(0.3, -0.4, model.NQ)
     qd0 = np.linspace(-0.5, 0.6, model.NQ)
     log = Simulator(RigidPlant(model, friction=None, q0=q0, qd0=qd0), dt=1e-3, control_period=0.1).run(2.0)
-    K, P = model.kinetic_energy(log.x, log.v)[:, 0], model.potential_energy(log.x)[:, 0]
+    K, P = model.kinetic_energy(log.x, log.v), model.potential_energy(log.x)
     def kinetic_pin(q, v):
         M = pin.crba(m, d, ref.q_pin(q))
         M = np.triu(M) + np.triu(M, 1).T

@@ -85,13 +85,13 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
 
 
 def kinetic_energy(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
-    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))[..., 0][()]
 
 
 def potential_energy(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
-    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 3, 'q'), (p, NP, 'p'))
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 3, 'q'), (p, NP, 'p'))[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base_link': (_k.jacobian_dot_base_link_s, _k.jacobian_dot_base_link_b), 'finger_base_link': (_k.jacobian_dot_finger_base_link_s, _k.jacobian_dot_finger_base_link_b), 'finger_lower_link': (_k.jacobian_dot_finger_lower_link_s, _k.jacobian_dot_finger_lower_link_b), 'finger_middle_link': (_k.jacobian_dot_finger_middle_link_s, _k.jacobian_dot_finger_middle_link_b), 'finger_tip_link': (_k.jacobian_dot_finger_tip_link_s, _k.jacobian_dot_finger_tip_link_b), 'finger_upper_link': (_k.jacobian_dot_finger_upper_link_s, _k.jacobian_dot_finger_upper_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}

@@ -85,13 +85,13 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
 
 
 def kinetic_energy(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
-    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'))
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'))[..., 0][()]
 
 
 def potential_energy(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
-    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 7, 'q'), (p, NP, 'p'))
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 7, 'q'), (p, NP, 'p'))[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'panda_hand': (_k.jacobian_dot_panda_hand_s, _k.jacobian_dot_panda_hand_b), 'panda_hand_tcp': (_k.jacobian_dot_panda_hand_tcp_s, _k.jacobian_dot_panda_hand_tcp_b), 'panda_leftfinger': (_k.jacobian_dot_panda_leftfinger_s, _k.jacobian_dot_panda_leftfinger_b), 'panda_link0': (_k.jacobian_dot_panda_link0_s, _k.jacobian_dot_panda_link0_b), 'panda_link1': (_k.jacobian_dot_panda_link1_s, _k.jacobian_dot_panda_link1_b), 'panda_link2': (_k.jacobian_dot_panda_link2_s, _k.jacobian_dot_panda_link2_b), 'panda_link3': (_k.jacobian_dot_panda_link3_s, _k.jacobian_dot_panda_link3_b), 'panda_link4': (_k.jacobian_dot_panda_link4_s, _k.jacobian_dot_panda_link4_b), 'panda_link5': (_k.jacobian_dot_panda_link5_s, _k.jacobian_dot_panda_link5_b), 'panda_link6': (_k.jacobian_dot_panda_link6_s, _k.jacobian_dot_panda_link6_b), 'panda_link7': (_k.jacobian_dot_panda_link7_s, _k.jacobian_dot_panda_link7_b), 'panda_link8': (_k.jacobian_dot_panda_link8_s, _k.jacobian_dot_panda_link8_b), 'panda_rightfinger': (_k.jacobian_dot_panda_rightfinger_s, _k.jacobian_dot_panda_rightfinger_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b)}

@@ -200,23 +200,23 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
 
 
 def kinetic_energy(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates. (C backend)"""
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates. (C backend)"""
     s, b = _kinetic_energy_s, _kinetic_energy_b
     if (type(q) is _nd and q.shape == (7,) and q.dtype is _f8 and q.flags.c_contiguous) and (type(qd) is _nd and qd.shape == (7,) and qd.dtype is _f8 and qd.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (0,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, qd, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),))[..., 0][()]
 
 
 def potential_energy(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]. (C backend)"""
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]. (C backend)"""
     s, b = _potential_energy_s, _potential_energy_b
     if (type(q) is _nd and q.shape == (7,) and q.dtype is _f8 and q.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (0,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 7, 'q'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 7, 'q'), (p, NP, 'p'),))[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'panda_hand': (_jacobian_dot_panda_hand_s, _jacobian_dot_panda_hand_b), 'panda_hand_tcp': (_jacobian_dot_panda_hand_tcp_s, _jacobian_dot_panda_hand_tcp_b), 'panda_leftfinger': (_jacobian_dot_panda_leftfinger_s, _jacobian_dot_panda_leftfinger_b), 'panda_link0': (_jacobian_dot_panda_link0_s, _jacobian_dot_panda_link0_b), 'panda_link1': (_jacobian_dot_panda_link1_s, _jacobian_dot_panda_link1_b), 'panda_link2': (_jacobian_dot_panda_link2_s, _jacobian_dot_panda_link2_b), 'panda_link3': (_jacobian_dot_panda_link3_s, _jacobian_dot_panda_link3_b), 'panda_link4': (_jacobian_dot_panda_link4_s, _jacobian_dot_panda_link4_b), 'panda_link5': (_jacobian_dot_panda_link5_s, _jacobian_dot_panda_link5_b), 'panda_link6': (_jacobian_dot_panda_link6_s, _jacobian_dot_panda_link6_b), 'panda_link7': (_jacobian_dot_panda_link7_s, _jacobian_dot_panda_link7_b), 'panda_link8': (_jacobian_dot_panda_link8_s, _jacobian_dot_panda_link8_b), 'panda_rightfinger': (_jacobian_dot_panda_rightfinger_s, _jacobian_dot_panda_rightfinger_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}

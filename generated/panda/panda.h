@@ -349,7 +349,7 @@ void panda_forward_dynamics_nofriction(const double *q, const double *qd, const 
 void panda_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* panda_kinetic_energy: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
  *   in  q: 7 doubles [rad or m]
  *   in  qd: 7 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
@@ -359,7 +359,7 @@ void panda_kinetic_energy(const double *q, const double *qd, const double *p, do
 void panda_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* panda_potential_energy: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
  *   in  q: 7 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles

@@ -183,13 +183,13 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
 
 
 def kinetic_energy(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
-    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_s, _k.kinetic_energy_b, (q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'))[..., 0][()]
 
 
 def potential_energy(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
-    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 4, 'q'), (p, NP, 'p'))
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]."""
+    return _call(_k.potential_energy_s, _k.potential_energy_b, (q, 4, 'q'), (p, NP, 'p'))[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_k.jacobian_dot_base_s, _k.jacobian_dot_base_b), 'distal_link': (_k.jacobian_dot_distal_link_s, _k.jacobian_dot_distal_link_b), 'middle_link': (_k.jacobian_dot_middle_link_s, _k.jacobian_dot_middle_link_b), 'pitch_link': (_k.jacobian_dot_pitch_link_s, _k.jacobian_dot_pitch_link_b), 'tip': (_k.jacobian_dot_tip_s, _k.jacobian_dot_tip_b), 'yaw_link': (_k.jacobian_dot_yaw_link_s, _k.jacobian_dot_yaw_link_b)}
@@ -219,13 +219,13 @@ def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
 
 
 def kinetic_energy_reduced(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
-    return _call(_k.kinetic_energy_reduced_s, _k.kinetic_energy_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates."""
+    return _call(_k.kinetic_energy_reduced_s, _k.kinetic_energy_reduced_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))[..., 0][()]
 
 
 def potential_energy_reduced(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
-    return _call(_k.potential_energy_reduced_s, _k.potential_energy_reduced_b, (q, 3, 'q'), (p, NP, 'p'))
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m]."""
+    return _call(_k.potential_energy_reduced_s, _k.potential_energy_reduced_b, (q, 3, 'q'), (p, NP, 'p'))[..., 0][()]
 
 
 _JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_k.jacobian_dot_base_reduced_s, _k.jacobian_dot_base_reduced_b), 'distal_link': (_k.jacobian_dot_distal_link_reduced_s, _k.jacobian_dot_distal_link_reduced_b), 'middle_link': (_k.jacobian_dot_middle_link_reduced_s, _k.jacobian_dot_middle_link_reduced_b), 'pitch_link': (_k.jacobian_dot_pitch_link_reduced_s, _k.jacobian_dot_pitch_link_reduced_b), 'tip': (_k.jacobian_dot_tip_reduced_s, _k.jacobian_dot_tip_reduced_b), 'yaw_link': (_k.jacobian_dot_yaw_link_reduced_s, _k.jacobian_dot_yaw_link_reduced_b)}
@@ -255,13 +255,13 @@ def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
 
 
 def kinetic_energy_drive(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates."""
-    return _call(_k.kinetic_energy_drive_s, _k.kinetic_energy_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates."""
+    return _call(_k.kinetic_energy_drive_s, _k.kinetic_energy_drive_b, (q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'))[..., 0][()]
 
 
 def potential_energy_drive(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]."""
-    return _call(_k.potential_energy_drive_s, _k.potential_energy_drive_b, (q, 3, 'q'), (p, NP, 'p'))
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]."""
+    return _call(_k.potential_energy_drive_s, _k.potential_energy_drive_b, (q, 3, 'q'), (p, NP, 'p'))[..., 0][()]
 
 
 _JACOBIAN_DOT_DRIVE_BY_FRAME = {'base': (_k.jacobian_dot_base_drive_s, _k.jacobian_dot_base_drive_b), 'distal_link': (_k.jacobian_dot_distal_link_drive_s, _k.jacobian_dot_distal_link_drive_b), 'middle_link': (_k.jacobian_dot_middle_link_drive_s, _k.jacobian_dot_middle_link_drive_b), 'pitch_link': (_k.jacobian_dot_pitch_link_drive_s, _k.jacobian_dot_pitch_link_drive_b), 'tip': (_k.jacobian_dot_tip_drive_s, _k.jacobian_dot_tip_drive_b), 'yaw_link': (_k.jacobian_dot_yaw_link_drive_s, _k.jacobian_dot_yaw_link_drive_b)}

@@ -527,7 +527,7 @@ void seed000_finger_forward_dynamics_nofriction(const double *q, const double *q
 void seed000_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_kinetic_energy: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
  *   in  q: 4 doubles [rad or m]
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
@@ -537,7 +537,7 @@ void seed000_finger_kinetic_energy(const double *q, const double *qd, const doub
 void seed000_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_potential_energy: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
  *   in  q: 4 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
@@ -688,7 +688,7 @@ void seed000_finger_forward_dynamics_nofriction_reduced(const double *q, const d
 void seed000_finger_forward_dynamics_nofriction_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_kinetic_energy_reduced: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates.
  *   in  q: 3 doubles [rad or m]
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
@@ -698,7 +698,7 @@ void seed000_finger_kinetic_energy_reduced(const double *q, const double *qd, co
 void seed000_finger_kinetic_energy_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_potential_energy_reduced: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m].
  *   in  q: 3 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
@@ -849,7 +849,7 @@ void seed000_finger_forward_dynamics_nofriction_drive(const double *q, const dou
 void seed000_finger_forward_dynamics_nofriction_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_kinetic_energy_drive: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates.
  *   in  q: 3 doubles [rad or m]
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
@@ -859,7 +859,7 @@ void seed000_finger_kinetic_energy_drive(const double *q, const double *qd, cons
 void seed000_finger_kinetic_energy_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_potential_energy_drive: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad].
  *   in  q: 3 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles

@@ -299,23 +299,23 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
 
 
 def kinetic_energy(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates. (C backend)"""
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates. (C backend)"""
     s, b = _kinetic_energy_s, _kinetic_energy_b
     if (type(q) is _nd and q.shape == (3,) and q.dtype is _f8 and q.flags.c_contiguous) and (type(qd) is _nd and qd.shape == (3,) and qd.dtype is _f8 and qd.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (8,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, qd, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),))[..., 0][()]
 
 
 def potential_energy(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]. (C backend)"""
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m]. (C backend)"""
     s, b = _potential_energy_s, _potential_energy_b
     if (type(q) is _nd and q.shape == (3,) and q.dtype is _f8 and q.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (8,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),))[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'middle_link': (_jacobian_dot_middle_link_s, _jacobian_dot_middle_link_b), 'pitch_link': (_jacobian_dot_pitch_link_s, _jacobian_dot_pitch_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b), 'yaw_link': (_jacobian_dot_yaw_link_s, _jacobian_dot_yaw_link_b)}
@@ -365,23 +365,23 @@ def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
 
 
 def kinetic_energy_drive(q, qd, p=P0):
-    """Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates. (C backend)"""
+    """Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates. (C backend)"""
     s, b = _kinetic_energy_drive_s, _kinetic_energy_drive_b
     if (type(q) is _nd and q.shape == (3,) and q.dtype is _f8 and q.flags.c_contiguous) and (type(qd) is _nd and qd.shape == (3,) and qd.dtype is _f8 and qd.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (8,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, qd, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),))[..., 0][()]
 
 
 def potential_energy_drive(q, p=P0):
-    """Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]. (C backend)"""
+    """Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]. (C backend)"""
     s, b = _potential_energy_drive_s, _potential_energy_drive_b
     if (type(q) is _nd and q.shape == (3,) and q.dtype is _f8 and q.flags.c_contiguous) and (p is P0 or (type(p) is _nd and p.shape == (8,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((1,))
         s(q, p, out)
-        return out
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),))
+        return out[..., 0][()]
+    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),))[..., 0][()]
 
 
 _JACOBIAN_DOT_DRIVE_BY_FRAME = {'base': (_jacobian_dot_base_drive_s, _jacobian_dot_base_drive_b), 'middle_link': (_jacobian_dot_middle_link_drive_s, _jacobian_dot_middle_link_drive_b), 'pitch_link': (_jacobian_dot_pitch_link_drive_s, _jacobian_dot_pitch_link_drive_b), 'tip': (_jacobian_dot_tip_drive_s, _jacobian_dot_tip_drive_b), 'yaw_link': (_jacobian_dot_yaw_link_drive_s, _jacobian_dot_yaw_link_drive_b)}

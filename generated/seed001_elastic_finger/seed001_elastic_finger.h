@@ -342,7 +342,7 @@ void seed001_elastic_finger_forward_dynamics_nofriction(const double *q, const d
 void seed001_elastic_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_kinetic_energy: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
  *   in  q: 3 doubles [rad or m]
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
@@ -352,7 +352,7 @@ void seed001_elastic_finger_kinetic_energy(const double *q, const double *qd, co
 void seed001_elastic_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_potential_energy: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
  *   in  q: 3 doubles [rad or m]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
@@ -483,7 +483,7 @@ void seed001_elastic_finger_forward_dynamics_nofriction_drive(const double *q, c
 void seed001_elastic_finger_forward_dynamics_nofriction_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_kinetic_energy_drive: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates.
  *   in  q: 3 doubles [rad or m]
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
@@ -493,7 +493,7 @@ void seed001_elastic_finger_kinetic_energy_drive(const double *q, const double *
 void seed001_elastic_finger_kinetic_energy_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_potential_energy_drive: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad].
  *   in  q: 3 doubles [rad or m]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles

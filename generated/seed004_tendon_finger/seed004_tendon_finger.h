@@ -370,7 +370,7 @@ void seed004_tendon_finger_forward_dynamics_nofriction(const double *q, const do
 void seed004_tendon_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_kinetic_energy: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: joint positions (..., NQ) [rad or m]; qd its rates.
  *   in  q: 4 doubles [rad or m]
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
@@ -380,7 +380,7 @@ void seed004_tendon_finger_kinetic_energy(const double *q, const double *qd, con
 void seed004_tendon_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_potential_energy: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: joint positions (..., NQ) [rad or m].
  *   in  q: 4 doubles [rad or m]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
@@ -531,7 +531,7 @@ void seed004_tendon_finger_forward_dynamics_nofriction_reduced(const double *q, 
 void seed004_tendon_finger_forward_dynamics_nofriction_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_kinetic_energy_reduced: kinetic energy.
- *   Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates.
+ *   Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates.
  *   in  q: 3 doubles [rad or m]
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
@@ -541,7 +541,7 @@ void seed004_tendon_finger_kinetic_energy_reduced(const double *q, const double 
 void seed004_tendon_finger_kinetic_energy_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_potential_energy_reduced: potential energy.
- *   Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m].
+ *   Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as Pinocchio's computePotentialEnergy; G = dP/dq. q: independent joint positions (..., NQ_REDUCED) [rad or m].
  *   in  q: 3 doubles [rad or m]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles

@@ -113,21 +113,20 @@ def _body(r: Routine, ins, indent: str) -> list[str]:
     cond = " and ".join(f"({_fast_check(a)})" for a in ins)
     pcheck = f"(p is P0 or ({_fast_check(next(a for a in r.inputs if a.name == 'p'))}))"
     checks = ", ".join([f"({a.name}, {a.size}, {a.name!r})" for a in ins] + ["(p, NP, 'p')"])
+    from modelgen.codegen.package import SCALAR_SUFFIX
+    post = SCALAR_SUFFIX if r.api is not None and r.api.scalar else ""
     return [f"{indent}if {cond + ' and ' if cond else ''}{pcheck}:",
             f"{indent}    out = _empty({shape!r})", f"{indent}    s({names + ', ' if names else ''}p, out)",
-            f"{indent}    return out", f"{indent}return _eval(s, b, {shape!r}, ({checks},))"]
+            f"{indent}    return out{post}", f"{indent}return _eval(s, b, {shape!r}, ({checks},)){post}"]
 
 
 def _wrappers(routines: list[Routine]) -> list[str]:
     """One C-backed function per Api name (frame dispatch as in the NumPy package)."""
     if any(len(r.outputs) != 1 or r.inputs[-1].name != "p" for r in routines if r.api is not None):
         raise NotImplementedError("C backend wrappers expect one output and p as the last input")
-    groups: dict[str, list[Routine]] = {}
-    for r in routines:
-        if r.api is not None:
-            groups.setdefault(r.api.name, []).append(r)
+    from modelgen.codegen.package import api_groups
     out = []
-    for name, group in groups.items():
+    for name, group in api_groups(routines).items():
         first = group[0]
         ins = [a for a in first.inputs if a.name != "p"]
         sig = ", ".join([a.name for a in ins] + ["p=P0"])

@@ -89,14 +89,22 @@ def _init_text(model: DerivedModel, version: str, source: str) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
-def _wrappers(routines: list[Routine]) -> list[str]:
-    """One public function per Api name; routines that differ by frame share a dispatch table."""
+def api_groups(routines: list[Routine]) -> dict[str, list[Routine]]:
+    """Routines by public function name (several when they differ by frame), in build order."""
     groups: dict[str, list[Routine]] = {}
     for r in routines:
         if r.api is not None:
             groups.setdefault(r.api.name, []).append(r)
+    return groups
+
+
+SCALAR_SUFFIX = "[..., 0][()]"  # a (…, 1) result as a scalar (a float for one state)
+
+
+def _wrappers(routines: list[Routine]) -> list[str]:
+    """One public function per Api name; routines that differ by frame share a dispatch table."""
     out = []
-    for name, group in groups.items():
+    for name, group in api_groups(routines).items():
         first = group[0]
         ins = [a for a in first.inputs if a.name != "p"]
         sig = ", ".join([a.name for a in ins] + ["p=P0"])
@@ -110,8 +118,9 @@ def _wrappers(routines: list[Routine]) -> list[str]:
                     f"def {name}({sig}, frame={default!r}):", f'    """{first.api.doc}"""',
                     f"    return _call(*_select(_{name.upper()}_BY_FRAME, frame, {name!r}), {checks})", "", ""]
         else:
+            post = SCALAR_SUFFIX if first.api.scalar else ""
             out += [f"def {name}({sig}):", f'    """{first.api.doc}"""',
-                    f"    return _call(_k.{first.name}_s, _k.{first.name}_b, {checks})", "", ""]
+                    f"    return _call(_k.{first.name}_s, _k.{first.name}_b, {checks}){post}", "", ""]
     return out
 
 

@@ -59,10 +59,13 @@ class DerivationContext:
 
     def add(self, name: str, inputs, expr: ca.SX, shape: tuple[int, ...], doc: str,
             api: str | None = None, frame: str | None = None, api_doc: str | None = None) -> Routine:
-        """Lower ``expr`` to a routine named ``name``; ``api`` names its public function."""
+        """Lower ``expr`` to a routine named ``name``; ``api`` names its public function.
+        ``shape == ()`` is a scalar: the routine has a (1,) output, the public function returns
+        shape (...)."""
         if self.progress:
             self.progress(name)
-        r = lower(name, inputs, [(Arg("out", shape), expr)], doc,
-                  Api(api, api_doc or doc, frame) if api else None)
+        scalar = shape == ()
+        r = lower(name, inputs, [(Arg("out", (1,) if scalar else shape), expr)], doc,
+                  Api(api, api_doc or doc, frame, scalar) if api else None)
         self.routines.append(r)
         return r

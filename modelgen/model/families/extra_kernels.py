@@ -5,8 +5,8 @@
   jacobian_dot_qd_<frame>{s}(q, qd, p) → 6  J̇_x ẋ: [classical p̈ of the origin; ω̇] at ẍ = 0
   forward_dynamics{s}(q, qd, tau, p) → n   ẍ = M_x⁻¹ (τ_x − Tᵀ h(q, T ẋ) − friction_x(ẋ))
   forward_dynamics_nofriction{s}(q, qd, tau, p) → n   the same without the friction term
-  kinetic_energy{s}(q, qd, p) → (1,)  ½ ẋᵀ M_x ẋ [J]
-  potential_energy{s}(q, p) → (1,)  P(T x + c) [J], Pinocchio's zero
+  kinetic_energy{s}(q, qd, p) → scalar (...)  ½ ẋᵀ M_x ẋ [J]
+  potential_energy{s}(q, p) → scalar (...)  P(T x + c) [J], Pinocchio's zero
 
 h = C q̇ + G is the recursive Newton–Euler τ at q̈ = 0 (cheaper than C q̇ + G). friction_x is the
 model friction of ``friction{s}`` (viscous + Coulomb sign, motor friction in drive space). A
@@ -59,12 +59,12 @@ def emit(ctx: DerivationContext) -> None:
                 api_doc=f"Forward dynamics without friction qdd = M^-1 (tau - C qd - G), (..., n) [rad/s² or m/s²]: "
                         f"for a simulator that adds its own (stick-slip) friction torque to tau. {coord}; qd its "
                         f"rates; {TAU[kind]}.")
-        ctx.add(f"kinetic_energy{s}", ctx.args(cs, "q", "qd"), kinetic_energy(M, xd), (1,), "kinetic energy",
-                f"kinetic_energy{s}", api_doc=f"Kinetic energy 1/2 qd^T M qd (armature included), (..., 1) [J]. {coord}; "
+        ctx.add(f"kinetic_energy{s}", ctx.args(cs, "q", "qd"), kinetic_energy(M, xd), (), "kinetic energy",
+                f"kinetic_energy{s}", api_doc=f"Kinetic energy 1/2 qd^T M qd (armature included), shape (...) [J]. {coord}; "
                                               f"qd its rates.")
-        ctx.add(f"potential_energy{s}", ctx.args(cs, "q"), ctx.through(cs, P), (1,), "potential energy",
+        ctx.add(f"potential_energy{s}", ctx.args(cs, "q"), ctx.through(cs, P), (), "potential energy",
                 f"potential_energy{s}",
-                api_doc=f"Gravitational potential energy -sum m g.p_com over the moving links, (..., 1) [J]; same zero as "
+                api_doc=f"Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as "
                         f"Pinocchio's computePotentialEnergy; G = dP/dq. {coord}.")
         for frame, stem in ctx.frame_kernels.items():
             J = ca.mtimes(ctx.through(cs, jacs[frame]), T)
