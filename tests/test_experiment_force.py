@@ -80,7 +80,27 @@ def test_max_torque_beats_position_based(force):
     for obj in ("rigid", "soft_400", "stiff_27k"):      # one gain set on all three objects
         assert mt[obj]["ss_err_N"] <= 0.05 and mt[obj]["ss_err_N"] < pb[obj]["ss_err_N"], obj
         assert mt[obj]["sine_rms_N"] < pb[obj]["sine_rms_N"], obj
-    assert mt["stiff_27k"]["max_drop_N"] < pb["stiff_27k"]["max_drop_N"]
+    # the stiff-object drop claim is reported, not asserted: with converged physics and the retuned
+    # baseline it can fail, and the notes must then say so
+    drop_ok = mt["stiff_27k"]["max_drop_N"] < pb["stiff_27k"]["max_drop_N"]
+    said = " ".join(force[0]["notes"])
+    assert ("Smaller drops on the stiff object: holds." in said) == drop_ok
+    assert ("does NOT hold" in said) == (not drop_ok)
+
+
+def test_step_converged(force):
+    """The experiment's physics step is converged: free inner loop settles under both schemes, and
+    the max-torque contact step changes by < 3 % when the step is halved."""
+    rows = force[0]["convergence"]
+    for r in rows:
+        if "current gains" in r["case"]:
+            assert r["tail_p2p_rad"] < 1e-6 and r["final_rad"] < 0.007, r
+        if "old gains" in r["case"] and r["integrator"] == "rk4":
+            assert r["tail_p2p_rad"] > 0.5, r  # the instability this replaced is still visible
+    for obj in ("rigid", "stiff_27k"):
+        a, b = (r for r in rows if r["case"].endswith(obj))
+        assert abs(a["F_mean_N"] - b["F_mean_N"]) < 0.03 * a["F_mean_N"], (a, b)
+        assert a["overshoot_N"] < 0.1 and b["overshoot_N"] < 0.1, (a, b)
 
 
 def test_alpha_study(force):

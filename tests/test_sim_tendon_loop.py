@@ -88,3 +88,70 @@ def test_backlash_in_a_reversal():
     assert abs(-travel - b) < 0.1 * b
     assert np.all(q[last_pos:first_neg] == q[last_pos])  # joint held by stiction while slack
     assert q[-1] < 0.5 * q[k0]  # and then followed the command back
+
+
+# -- the max-torque-force experiment's inner loop: stable and step-converged ----------------------
+def _closed_loop_radius(loop, actuator_damping, T=1e-3, q0=(0.0, 0.5, 0.5)):
+    """Spectral radius of the linearized inner loop (taut tendons, no friction, no contact,
+    no quantization) sampled at T: the plant ZOH-discretized exactly (matrix exponential), the
+    loop's backward-difference velocity and integrators as extra states. Independent of the
+    simulator's integrators."""
+    from scipy.linalg import expm
+    p, n = _p(), 3
+    M = np.asarray(tf.M_reduced(np.asarray(q0), p))
+    k = tf.tendon_params(p)[:, 2]
+    bq = np.asarray(tf.friction_params(p))[:n, 0]
+    I, Z = np.eye(n), np.zeros((n, n))
+    K = np.block([[np.diag(k), -np.diag(k)], [-np.diag(k), np.diag(k)]])
+    D = np.block([[np.diag(bq), Z], [Z, actuator_damping * I]])
+    Mi = np.linalg.inv(np.block([[M, Z], [Z, 1e-4 * I]]))  # TendonPlant's default actuator inertia
+    A = np.block([[np.zeros((2 * n, 2 * n)), np.eye(2 * n)], [-Mi @ K, -Mi @ D]])
+    B = np.vstack([np.zeros((2 * n, n)), Mi[:, n:]])
+    E = expm(np.block([[A, B], [np.zeros((n, 5 * n))]]) * T)
+    Ad, Bd = E[:4 * n, :4 * n], E[:4 * n, 4 * n:]
+    g = {key: loop.get(key, 0.0) for key in ("kp_pos", "ki_pos", "kp_vel", "ki_vel", "kd_vel")}
+    sel = lambda i: np.eye(8 * n)[i * n:(i + 1) * n] if i else np.eye(8 * n)[:n]  # noqa: E731
+    q, xp = sel(0), np.eye(8 * n)[:4 * n]
+    qprev, iq, iw, ewp = (np.eye(8 * n)[(4 + j) * n:(5 + j) * n] for j in range(4))
+    eq = -q
+    ew = g["kp_pos"] * eq + g["ki_pos"] * iq - (q - qprev) / T
+    tau = g["kp_vel"] * ew + g["ki_vel"] * iw + g["kd_vel"] * (ew - ewp) / T
+    S = np.vstack([Ad @ xp + Bd @ tau, q, iq + T * eq, iw + T * ew, ew])
+    ev = np.linalg.eigvals(S)
+    return np.abs(ev[np.abs(ev - 1) > 1e-7]).max()  # an unused integrator (gain 0) stays at 1
+
+
+def test_experiment_inner_loop_linearly_stable_with_gain_margin():
+    """The max-torque-force inner loop is stable with a 6 dB margin on the velocity gains; the
+    earlier gains (kp_vel 0.02, b_a 1e-3) are not (they oscillated by ±1 rad under RK4)."""
+    from modelgen.experiments.max_torque_force import LOOP, PLANT
+    ba = PLANT.get("actuator_damping", 1e-3)
+    assert _closed_loop_radius(LOOP, ba) < 0.999
+    double = {**LOOP, "kp_vel": 2 * LOOP["kp_vel"], "ki_vel": 2 * LOOP.get("ki_vel", 0.0)}
+    assert _closed_loop_radius(double, ba) < 1.0
+    assert _closed_loop_radius(dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02), 1e-3) > 1.01
+
+
+def _free_step(integrator, dt, duration=1.2):
+    from modelgen.experiments.max_torque_force import LOOP, PLANT, Q0
+    plant = TendonPlant(tf, p=_p(), inner_loop=JointPositionLoop(3, **LOOP), q0=Q0, **PLANT)
+    u = np.r_[Q0 + 0.1, [0.3] * 3]  # 0.1 rad on every joint at the experiment's τ_max ceiling
+    log = Simulator(plant, _Command(lambda t: u), dt=dt, control_period=1e-3, integrator=integrator).run(duration)
+    return log.x[:, :3] - Q0
+
+
+def test_experiment_inner_loop_step_converged():
+    """Free (no contact, g = 0) 0.1 rad step with the experiment's gains and plant: under the
+    experiment's scheme and step (semi-implicit, 1 ms) and under RK4 at 0.1 ms the joints settle
+    (no motion over the last 0.3 s), inside the dead band plus half a sensor count, overshoot
+    < 30 %, and the two agree to the band's width."""
+    from modelgen.experiments.max_torque_force import DT, INTEGRATOR, LOOP
+    band = LOOP["dz_pos"] + RES / 2 + 1e-9
+    ends = []
+    for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):
+        q = _free_step(integ, dt)
+        assert np.ptp(q[-300:], axis=0).max() < 1e-6, integ
+        assert np.all(np.abs(q[-1] - 0.1) <= band), (integ, q[-1])
+        assert np.all(np.abs(q).max(axis=0) < 0.13), (integ, np.abs(q).max(axis=0))
+        ends.append(q[-1])
+    assert np.all(np.abs(ends[0] - ends[1]) <= 2 * band), ends

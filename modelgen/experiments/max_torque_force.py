@@ -3,9 +3,9 @@ position-based force loop, the 1-D study of Proposition 4.1, and a two-finger ro
 
 Plant: runtime.sim.tendon.TendonPlant on generated.seed004_tendon_finger with g = 0 (as the
 paper), tendon backlash 0.02 rad, tendon stiffness 3 N·m/rad, tendon-path dry friction 4e-3 N·m,
-joint friction 1e-4 / 2e-3 / 3e-3; the Shadow-like joint loop at 1 kHz (position PI kp 30 1/s,
-ki 200 1/s², dead band 0.005 rad = the paper's typical steady-state error; velocity P 0.02
-N·m·s/rad), joint encoders 0.2°, force sensor noise 0.02 N. Contact: spring–damper half-space
+joint friction 1e-4 / 2e-3 / 3e-3; the Shadow-like joint loop at 1 kHz (position P kp 30 1/s, dead band 0.005 rad = the paper's
+typical steady-state error; velocity PI kp 2e-3 N·m·s/rad, ki 1.0 N·m/rad; actuator inertia 1e-4 kg·m²,
+actuator damping 1e-2 N·m·s/rad), joint encoders 0.2°, force sensor noise 0.02 N. Contact: spring–damper half-space
 (20 N·s/m, a fingertip pad) with Coulomb friction μ = 0.8, stiffness 400 N/m (foam orange),
 10 kN/m (rigid object), 27 kN/m (mug). Pose q = (0, 0.5, 0.5) rad; F_d along the inward normal
 n = (0.958, 0, −0.287) (both flexion joints loaded). Outer loops at T_s = 0.01 s.
@@ -14,8 +14,15 @@ Set-point per run: 1.02 N step (t < 1.5 s), square 1.8 / 1.02 N (1 s each), sinu
 1.06–1.85 N at 0.5 Hz (3 s). Metrics on the true contact force along n.
 
 Units: k_f = 4 rad/(N·m) (the paper's 0.004 with J in mm), PI k_p = 0.2 [-], k_i = 20 1/s on
-joint-torque error (α = k_i T_s = 0.2). Baseline: k_p = 0, k_i = 3e-3 m/(N·s) (α = k_i T_s k_e =
-0.81 on 27 kN/m, the stiffest object, where one gain set must stay below 2).
+joint-torque error (α = k_i T_s = 0.2). Baseline: k_p = 2e-4 m/N, k_i = 2e-3 m/(N·s), the best of the
+grid k_p ∈ {0, 2e-4}, k_i ∈ {2.5e-4, 5e-4, 1e-3, 2e-3, 3e-3} by the rule "smallest worst-case sine rms
+over the three objects" (one gain set, as for max-torque).
+
+Inner loop (see ``convergence``): with the earlier kp_vel = 0.02, ki_pos = 200 and b_a = 1e-3 the
+loop was linearly unstable (joint-side velocity fed back through the 3 N·m/rad tendon, its
+45–55 Hz resonance damped only by 1e-4 N·m·s/rad joint friction); the semi-implicit step at 1 ms
+hid it. The gains now used are the largest velocity gains on a grid that keep the ZOH-sampled
+linearized loop stable at twice the gains (6 dB), in free motion and on all three objects.
 """
 
 from __future__ import annotations
@@ -31,8 +38,10 @@ Q0 = np.array([0.0, 0.5, 0.5])
 N_DIR = np.array([1.0, 0.0, -0.3]) / np.linalg.norm([1.0, 0.0, -0.3])
 OBJECTS = {"soft_400": 400.0, "rigid": 10e3, "stiff_27k": 27e3}
 MT = dict(k_f=4.0, k_p=0.2, k_i=20.0, min_offset=0.02)
-POS = dict(k_p=0.0, k_i=3e-3)
-LOOP = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, dz_pos=0.005)
+POS = dict(k_p=2e-4, k_i=2e-3)
+LOOP = dict(kp_pos=30.0, kp_vel=2e-3, ki_vel=1.0, dz_pos=0.005)
+PLANT = dict(actuator_damping=1e-2)
+INTEGRATOR = "semi_implicit"
 T_RUN = 6.5
 
 
@@ -65,8 +74,10 @@ def _controller(method, m, p, **over):
     return PositionForce(model=m, p=p, dt=TS, tau_limit=0.3, **{**POS, **over})
 
 
-def force_run(method, stiffness, duration=T_RUN, **over):
-    """One run against an object of ``stiffness`` [N/m]; returns t, F (true, along n), F_d, log."""
+def force_run(method, stiffness, duration=T_RUN, *, dt=DT, integrator=INTEGRATOR, loop=None, plant=None, **over):
+    """One run against an object of ``stiffness`` [N/m]; returns t, F (true, along n), F_d, log.
+    ``dt``/``integrator``: physics step and scheme (convergence study); ``loop``/``plant``: inner-loop
+    gains and TendonPlant actuator parameters (default LOOP, PLANT)."""
     from runtime.sim.api import Reference
     from runtime.sim.contact import Contact
     from runtime.sim.simulator import Simulator
@@ -74,14 +85,57 @@ def force_run(method, stiffness, duration=T_RUN, **over):
     m, p = _model()
     x0 = m.fk_reduced(Q0, p)[:3, 3]
     contact = Contact(point=x0, normal=-N_DIR, stiffness=stiffness, damping=20.0, mu=0.8)
-    plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0)
+    plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)), contact=contact,
+                        q0=Q0, **(PLANT if plant is None else plant))
     zero = np.zeros(3)
-    sim = Simulator(plant, _controller(method, m, p, **over), dt=DT, control_period=TS,
-                    integrator="semi_implicit", sensors=_sensors(),
+    sim = Simulator(plant, _controller(method, m, p, **over), dt=dt, control_period=TS,
+                    integrator=integrator, sensors=_sensors(),
                     reference=lambda t: Reference(zero, zero, zero, extra={"force": force_setpoint(t) * N_DIR}))
     log = sim.run(duration)
     F = -log.signals["contact_force"] @ N_DIR
     return log.t, F, np.array([force_setpoint(t) for t in log.t]), log
+
+
+OLD_LOOP, OLD_PLANT = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, dz_pos=0.005), dict(actuator_damping=1e-3)
+
+
+def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
+    """Free (no contact, g = 0) joint-loop step of ``step`` rad on every joint at τ_max = 0.3 N·m;
+    returns (final offset (3,), peak-to-peak over the last 0.3 s (3,), max |offset| (3,)) [rad]."""
+    from runtime.sim.simulator import Simulator
+    from runtime.sim.tendon import JointPositionLoop, TendonPlant
+    m, p = _model()
+    pl = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)), q0=Q0,
+                     **(PLANT if plant is None else plant))
+    u = np.r_[Q0 + step, [0.3] * 3]
+
+    class _Hold:
+        def reset(self):
+            pass
+
+        def update(self, t, y, ref):
+            return u
+    q = Simulator(pl, _Hold(), dt=dt, control_period=1e-3, integrator=integrator).run(duration).x[:, :3] - Q0
+    return q[-1], np.ptp(q[-300:], axis=0), np.abs(q).max(axis=0)
+
+
+def convergence() -> list:
+    """Step-size check: the free inner-loop step (old and current gains) under the experiment's
+    scheme/step and RK4 at 0.1 ms, and the max-torque 1.02 N step on 10 kN/m and 27 kN/m at DT and DT/2."""
+    rows = []
+    for label, loop, plant in (("old gains", OLD_LOOP, OLD_PLANT), ("current gains", LOOP, PLANT)):
+        for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):
+            fin, ptp, mx = free_step(integ, dt, loop, plant)
+            rows.append({"case": f"free 0.1 rad step, {label}", "integrator": integ, "dt_s": dt,
+                         "final_rad": float(np.max(np.abs(fin - 0.1))), "tail_p2p_rad": float(ptp.max()),
+                         "max_rad": float(mx.max())})
+    for obj in ("rigid", "stiff_27k"):
+        for dt in (DT, DT / 2):
+            t, F, Fd, _ = force_run("MAX_TORQUE", OBJECTS[obj], duration=1.5, dt=dt)
+            hold = t > 1.0
+            rows.append({"case": f"MAX_TORQUE 1.02 N step, {obj}", "integrator": INTEGRATOR, "dt_s": dt,
+                         "F_mean_N": float(F[hold].mean()), "overshoot_N": float(max(0.0, F.max() - 1.02))})
+    return rows
 
 
 def metrics(t, F, Fd) -> dict:
@@ -161,11 +215,42 @@ def run(out: Path, progress=print) -> dict:
                                         "max_joint_offset_rad": float("nan"),
                                         "overshoot_N": float(max(0.0, F.max() - 1.02))}
     progress(f"  units: {units}")
+    conv = convergence()
+    progress(f"  convergence: {conv}")
     alpha = alpha_study()
     rot, rot_trace = rotation(progress)
     figs = _figures(out, traces, alpha, rot_trace)
     mt, pb = methods["MAX_TORQUE"], methods["POSITION"]
+    cv = {(r["case"], r["integrator"], r["dt_s"]): r for r in conv}
+    old_rk, old_si = cv[("free 0.1 rad step, old gains", "rk4", 1e-4)], cv[("free 0.1 rad step, old gains", INTEGRATOR, DT)]
+    new_rk, new_si = cv[("free 0.1 rad step, current gains", "rk4", 1e-4)], cv[("free 0.1 rad step, current gains", INTEGRATOR, DT)]
+    drop_ok = mt["stiff_27k"]["max_drop_N"] < pb["stiff_27k"]["max_drop_N"]
     notes = [
+        "Inner loop, step-size study (no contact, g = 0, 0.1 rad step): with the earlier gains (position PI 30 / 200, "
+        "velocity P 0.02, actuator damping 1e-3) the joints end in a limit cycle of "
+        f"{old_rk['tail_p2p_rad']:.2f} rad peak-to-peak under RK4 at 0.1 ms ({old_si['tail_p2p_rad']:.2f} rad under "
+        "semi-implicit at 1 ms; RK4 at 0.2 / 0.05 ms and semi-implicit at 0.25 / 0.1 ms give 1–3.5 rad): the loop is "
+        "unstable, not the integrator. Its ZOH-sampled linearization has spectral radius 1.07 per 1 ms sample (a "
+        "45–55 Hz mode): velocity is measured on the joint, the actuator drives it through the 3 N·m/rad tendon, and "
+        "that resonance is damped only by the 1e-4 N·m·s/rad joint friction, so non-collocated velocity feedback "
+        "destabilizes it; with b_a = 1e-3 every kp_vel above ~3e-4 is unstable. The contact step results were "
+        "artifacts too: the max-torque overshoot on 10 kN/m went 0.02 N (semi-implicit 1 ms) → 0.23 N (0.25 ms) → "
+        "1.2 N (RK4 0.05 ms), on 27 kN/m 0.03 → 1.9 → 5.4 N.",
+        "Fix (the paper gives no actuator parameters): actuator damping b_a = 1e-2 N·m·s/rad (motor back-EMF and "
+        "gear losses reflected to the joint angle; actuator time constant J_a/b_a = 10 ms) and a velocity PI "
+        "kp_vel = 2e-3 N·m·s/rad, ki_vel = 1.0 N·m/rad with position P kp_pos = 30 1/s (no position integral: "
+        "inside the dead band ω_d = 0, the velocity integrator then holds the torque instead of hunting through "
+        "the backlash), the largest velocity gains on a grid that keep the linearized loop stable at twice the "
+        "gains (spectral radius 0.990 free, ≤ 0.9999 on the three objects; 0.995 at 2×). Free step now: final "
+        f"error {new_si['final_rad'] * 1e3:.1f} / {new_rk['final_rad'] * 1e3:.1f} mrad (semi-implicit 1 ms / RK4 "
+        f"0.1 ms, inside the 5 mrad band + half a count), no motion over the last 0.3 s "
+        f"({new_si['tail_p2p_rad']:.0e} / {new_rk['tail_p2p_rad']:.0e} rad), peak {new_si['max_rad']:.3f} / "
+        f"{new_rk['max_rad']:.3f} rad. Contact steps (1.02 N, max-torque) at DT and DT/2: "
+        + ", ".join(f"{r['case'].split(', ')[1]} {r['dt_s'] * 1e3:g} ms F {r['F_mean_N']:.3f} N overshoot {r['overshoot_N']:.3f} N"
+                    for r in conv if r["case"].startswith("MAX_TORQUE"))
+        + "; in a study down to RK4 at 0.05 ms the max-torque hold force stayed within 1.015–1.048 N and the "
+        "overshoot within 0.02–0.04 N on all three objects (the spread is stick–slip path dependence, ~0.01 N); "
+        "halving the step changes the sine rms by < 2 % (max-torque) and ≤ 7 % (baseline).",
         "Units: with X and J in millimetres the paper's k_f = 0.004 is 4 rad/(N·m) in SI (joint offsets "
         f"k_f Jᵀ F_d ≈ {units['kf_4_SI_(0.004_mm)']['max_joint_offset_rad']:.2f} rad). Read in SI (0.004 rad/(N·m)) "
         f"the offsets stay at {units['kf_0.004_SI']['max_joint_offset_rad']:.1e} rad, below one encoder step "
@@ -184,14 +269,19 @@ def run(out: Path, progress=print) -> dict:
         f"Max-torque vs position-based, ss error {mt['rigid']['ss_err_N']:.3f} vs {pb['rigid']['ss_err_N']:.3f} N "
         f"(10 kN/m), sine rms {mt['stiff_27k']['sine_rms_N']:.3f} vs {pb['stiff_27k']['sine_rms_N']:.3f} N and "
         f"largest drop {mt['stiff_27k']['max_drop_N']:.3f} vs {pb['stiff_27k']['max_drop_N']:.3f} N (27 kN/m), one "
-        "gain set on all three objects. The paper reports ~0.2 N precision and sharp drops for the baseline.",
+        "gain set on all three objects. The paper reports ~0.2 N precision and sharp drops for the baseline. "
+        + ("Smaller drops on the stiff object: holds." if drop_ok else
+           "The claim of smaller force drops on the stiff object does NOT hold with converged physics and the "
+           "retuned baseline: its square-wave falls on 27 kN/m are smooth (its set-point integrator ramps the "
+           "force down), while max-torque's drops are small but nonzero; the baseline's drops remain large on "
+           f"400 N/m ({pb['soft_400']['max_drop_N']:.2f} N, it lags the rising edge)."),
         "The baseline's error is not repeatability × stiffness (0.4 mm × 10 kN/m = 4 N would be far larger and "
         f"grow with stiffness; measured {pb['soft_400']['ss_err_N']:.2f} / {pb['rigid']['ss_err_N']:.2f} / "
         f"{pb['stiff_27k']['ss_err_N']:.2f} N on 400 N/m / 10 kN/m / 27 kN/m). Its set-point moves by "
         f"k_i T_s e ≈ {POS['k_i'] * TS * 0.2 * 1e6:.0f} µm per sample for a 0.2 N error, far below one encoder "
         f"step at the fingertip (0.2° × 70 mm ≈ {np.deg2rad(0.2) * 0.07 * 1e3:.2f} mm): the joint loop sees no "
         "error until the integrator has ramped through the encoder step, dead band and stiction, then the joint "
-        "slips (the drops in the square column).",
+        "slips (its drops on the soft object).",
         "α study (1-D, Prop. 4.1, unit plant gain, A = 0.3 N, F_d = 1.5 N from 0.5 N, 20000 samples): every "
         "0 < α < 2 converges, without overshoot for α ≤ 1 and within (α − 1)·error above. Without friction α ≥ 2 "
         "does not converge (α = 2 alternates ±error forever, α > 2 grows until the one-sided clip F_a ≥ 0 bounds a "
@@ -204,7 +294,7 @@ def run(out: Path, progress=print) -> dict:
         "Rotation: " + rot["model"],
     ]
     return {"summary": "Seed 004 max-torque force control on the tendon finger (simulation).",
-            "methods": methods, "k_f_units": units, "alpha_study": alpha, "non_dominant": non_dominant(),
+            "methods": methods, "convergence": conv, "k_f_units": units, "alpha_study": alpha, "non_dominant": non_dominant(),
             "rotation": {k: v for k, v in rot.items() if k != "model"}, "notes": notes, "figures": figs}
 
 
@@ -243,7 +333,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
         c_f = R.T @ (c - t0)
         side = R.T @ np.array([-1.0, 0.0, 0.0]) if t0[0] == 0 else R.T @ np.array([1.0, 0.0, 0.0])
         contact = Contact(point=c_f + R_OBJ * side, normal=side, stiffness=10e3, damping=20.0, mu=0.8)
-        plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0)
+        plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0, **PLANT)
         inner = MaxTorqueForce(model=m, p=p, dt=TS, tau_limit=0.3, hold_below=HOLD_BELOW, force_joints=(False, True, True), **MT)
         ctrl = PseudoStiffnessGrasp(controller=inner, k=K_GRASP)
         plant.reset(), ctrl.reset()
