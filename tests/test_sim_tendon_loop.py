@@ -132,6 +132,16 @@ def test_experiment_inner_loop_linearly_stable_with_gain_margin():
     assert _closed_loop_radius(dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02), 1e-3) > 1.01
 
 
+def test_default_and_test_loops_are_linearly_stable():
+    """The defaults (kp_vel 2e-3, ki_vel 1, actuator damping 1e-2 N·m·s/rad) and this file's LOOP
+    are stable sampled loops: with actuator damping 1e-3 both were not (radius > 1)."""
+    d = JointPositionLoop(3)
+    default = dict(kp_pos=float(d.kp_pos[0]), kp_vel=float(d.kp_vel[0]), ki_vel=float(d.ki_vel[0]))
+    assert _closed_loop_radius(default, 1e-2) < 0.995
+    assert _closed_loop_radius(LOOP, 1e-2) < 0.999
+    assert _closed_loop_radius(LOOP, 1e-3) > 1.0
+
+
 def _free_step(integrator, dt, duration=1.2):
     from modelgen.experiments.max_torque_force import LOOP, PLANT, Q0
     plant = TendonPlant(tf, p=_p(), inner_loop=JointPositionLoop(3, **LOOP), q0=Q0, **PLANT)

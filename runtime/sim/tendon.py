@@ -39,10 +39,14 @@ class JointPositionLoop:
     period. Integrators freeze while the output saturates (conditional anti-windup) and inside
     a dead band. τ_max (n,) [N·m] is set by the outer controller (command [q_d, τ_max]).
     Gains: kp_pos [1/s], ki_pos [1/s²], kp_vel [N·m·s/rad], ki_vel [N·m/rad], kd_vel [N·m·s²/rad].
+    The defaults (kp_pos 30, kp_vel 2e-3, ki_vel 1, dz_pos 5 mrad) make a stable sampled loop with
+    the TendonPlant defaults (actuator damping 1e-2): the velocity is measured on the joint but the
+    torque acts across the tendon, so larger kp_vel or less actuator damping excite the tendon
+    resonance (~50 Hz); tests/test_sim_tendon_loop.py checks the spectral radius.
     """
 
-    def __init__(self, n, *, rate=1000.0, kp_pos=30.0, ki_pos=0.0, kp_vel=0.02, ki_vel=0.0,
-                 kd_vel=0.0, dz_pos=0.0, dz_vel=0.0, tau_max=0.1, resolution=np.deg2rad(0.2)):
+    def __init__(self, n, *, rate=1000.0, kp_pos=30.0, ki_pos=0.0, kp_vel=2e-3, ki_vel=1.0,
+                 kd_vel=0.0, dz_pos=0.005, dz_vel=0.0, tau_max=0.1, resolution=np.deg2rad(0.2)):
         self.n = n
         self.rate = float(check_gain("rate", rate))
         self.kp_pos, self.kp_vel = check_gain("kp_pos", kp_pos, shape=(n,)), check_gain("kp_vel", kp_vel, shape=(n,))
@@ -93,13 +97,14 @@ class TendonPlant(_TwoMass):
     inner_loop : a JointPositionLoop (command = q_d (n,) or [q_d, τ_max] (2n,)), or None
         (command = actuator torque τ_a (n,)).
     actuator_inertia J_a [kg·m²], actuator_damping b_a [N·m·s/rad], pretension_stiffness k_p
-        [N·m/rad]: not in the paper; chosen small against the link (docs in module).
+        [N·m/rad]: not in the paper; chosen small against the link (docs in module). The
+        damping 1e-2 (back-EMF and gear losses) damps the tendon resonance the loop would excite.
     backend : 'auto' | 'c' | 'numpy' kernels (plants.select_backend).
     """
 
     def __init__(self, model, *, p=None, inner_loop: JointPositionLoop | None = None, friction="model",
                  gravity=True, clamp_link=False, contact=None, frame="tip", q0=None, theta0=None,
-                 actuator_inertia=1e-4, actuator_damping=1e-3, pretension_stiffness=0.0, backend="auto"):
+                 actuator_inertia=1e-4, actuator_damping=1e-2, pretension_stiffness=0.0, backend="auto"):
         if not hasattr(model, "tendon_params"):
             raise ValueError(f"model {model.NAME} has no tendon_params (no tendon transmission)")
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
