@@ -40,7 +40,7 @@ CXXFLAGS = ["-std=c++17", "-O3", "-DNDEBUG", "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "
             "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12"]
 PAIRS = [("M", "pin_crba", 4.0), ("C", "pin_computeCoriolisMatrix", 2.0), ("G", "pin_computeGeneralizedGravity", 5.0),
          ("tau", "pin_rnea", 5.0), ("Yd", "pin_computeJointTorqueRegressor", None),
-         ("jacobian_tip", "pin_computeFrameJacobian", None)]
+         ("jacobian_tip", "pin_computeFrameJacobian", None), ("forward_dynamics_nofriction", "pin_aba", 1.0)]
 RUNS = 3
 AXES = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
 

@@ -15,6 +15,7 @@
 #include <pinocchio/multibody.hpp>  // Pinocchio 4 layout (model and data)
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/regressor.hpp>
@@ -120,6 +121,7 @@ int main(int argc, char **argv)
     std::printf("pin_computeCoriolisMatrix %.1f\n", time_ns([&](int s) { computeCoriolisMatrix(model, data, Q[s], V[s]); sink += data.C(0, 0); }, ns));
     std::printf("pin_computeGeneralizedGravity %.1f\n", time_ns([&](int s) { computeGeneralizedGravity(model, data, Q[s]); sink += data.g[0]; }, ns));
     std::printf("pin_rnea %.1f\n", time_ns([&](int s) { rnea(model, data, Q[s], V[s], A[s]); sink += data.tau[0]; }, ns));
+    std::printf("pin_aba %.1f\n", time_ns([&](int s) { aba(model, data, Q[s], V[s], A[s]); sink += data.ddq[0]; }, ns));  // A as torques
     std::printf("pin_computeJointTorqueRegressor %.1f\n", time_ns([&](int s) { computeJointTorqueRegressor(model, data, Q[s], V[s], A[s]); sink += data.jointTorqueRegressor(0, 0); }, ns));
     std::printf("pin_computeFrameJacobian %.1f\n", time_ns([&](int s) { computeFrameJacobian(model, data, Q[s], fid, LOCAL_WORLD_ALIGNED, J); sink += J(0, 0); }, ns));
 
@@ -138,7 +140,7 @@ int main(int argc, char **argv)
         auto ptr = [&](const std::string &a, int s) -> const double * {
             if (a == "q") return q[s].data();
             if (a == "qd" || a == "qdr") return qd[s].data();  // Slotine-Li Yd with qdr = qd, qddr = qdd
-            if (a == "qdd" || a == "qddr") return qdd[s].data();
+            if (a == "qdd" || a == "qddr" || a == "tau") return qdd[s].data();  // tau: same values as Pinocchio's aba gets
             return P.data();
         };
         // argument pointers resolved once per state, outside the timed loop (Pinocchio's calls
