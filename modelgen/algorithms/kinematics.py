@@ -14,16 +14,23 @@ from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree, body_index
 
 
-def joint_placement(tree: Tree, sym: Symbols, body: int, q: ca.SX):
-    """Placement of link ``body`` in its parent: origin(xyz, rpy) ∘ motion(q)."""
+def joint_placement_parts(tree: Tree, sym: Symbols, body: int, q: ca.SX):
+    """(origin, motion) of link ``body``: its placement in the parent is origin ∘ motion, with
+    origin = (R(rpy), xyz) fixed and motion = (R_axis(q), 0) or (1, a q); None for fixed joints."""
     joint = tree.bodies[body].joint
     origin = (rpy_rotation([sym.value(v) for v in joint.rpy]), sx3([sym.value(v) for v in joint.xyz]))
     k = tree.bodies[body].coordinate
     if joint.type == "revolute":
-        return compose(origin, (axis_rotation(joint.axis, q[k]), ca.SX.zeros(3, 1)))
+        return origin, (axis_rotation(joint.axis, q[k]), ca.SX.zeros(3, 1))
     if joint.type == "prismatic":
-        return compose(origin, (ca.SX.eye(3), scaled_axis(joint.axis, q[k])))
-    return origin
+        return origin, (ca.SX.eye(3), scaled_axis(joint.axis, q[k]))
+    return origin, None
+
+
+def joint_placement(tree: Tree, sym: Symbols, body: int, q: ca.SX):
+    """Placement of link ``body`` in its parent: origin(xyz, rpy) ∘ motion(q)."""
+    origin, motion = joint_placement_parts(tree, sym, body, q)
+    return origin if motion is None else compose(origin, motion)
 
 
 def link_placements(tree: Tree, sym: Symbols, q: ca.SX) -> list:

@@ -12,25 +12,76 @@ from __future__ import annotations
 import casadi as ca
 
 from modelgen.algorithms.inertia import armatures, link_inertias
+from modelgen.algorithms.kinematics import joint_placement_parts
 from modelgen.algorithms.spatial import cross, dot_axis, moved_inertia, sx3
 from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 
-def composite_inertias(tree: Tree, sym: Symbols, local: list) -> list:
-    """(m, h, I_o) of the subtree rooted at each body, in that body's frame."""
+def composite_inertias(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> list:
+    """(m, h, I_o) of the subtree rooted at each body, in that body's frame.
+
+    Given ``q``, a revolute joint about a coordinate axis whose origin rotation is a signed
+    permutation (URDF/DH frames turned by multiples of 90°) is moved in two stages: the rotation
+    about its own axis in double-angle form (:func:`rotated_about_axis`), then the constant
+    origin placement, whose ±1/0 coefficients fold. Otherwise through the combined placement."""
     comp = list(link_inertias(tree, sym))
     for b in reversed(tree.bodies[1:]):
         if comp[b.index] is None:
             continue
-        comp[b.parent] = moved_inertia(local[b.index], comp[b.index], onto=comp[b.parent])
+        two_stage = q is not None and b.joint.type == "revolute" and _axis_index(b.joint.axis) is not None
+        if two_stage:
+            origin = joint_placement_parts(tree, sym, b.index, q)[0]
+            two_stage = _signed_permutation(origin[0])
+        if two_stage:
+            body = rotated_about_axis(b.joint.axis, q[b.coordinate], comp[b.index])
+            comp[b.parent] = moved_inertia(origin, body, onto=comp[b.parent])
+        else:
+            comp[b.parent] = moved_inertia(local[b.index], comp[b.index], onto=comp[b.parent])
     return comp
 
 
-def mass_matrix(tree: Tree, sym: Symbols, local: list) -> ca.SX:
-    """nq×nq symmetric M(q) [kg·m², kg·m, kg]."""
+def _axis_index(axis) -> int | None:
+    nz = [i for i, a in enumerate(axis) if a != 0.0]
+    return nz[0] if len(nz) == 1 and abs(axis[nz[0]]) == 1.0 else None
+
+
+def _signed_permutation(rot: ca.SX) -> bool:
+    if not rot.is_constant():
+        return False
+    vals = [float(rot[i, j]) for i in range(3) for j in range(3)]
+    return all(v in (0.0, 1.0, -1.0) for v in vals)
+
+
+def rotated_about_axis(axis, angle: ca.SX, body: tuple) -> tuple:
+    """(m, R h, R I Rᵀ) for R the rotation by ``angle`` about the coordinate axis e_k (±):
+    with (i, j, k) cyclic, a = (I_ii + I_jj)/2, b = (I_ii − I_jj)/2, c2 = cos 2θ, s2 = sin 2θ:
+      I'_ii = a + b c2 − I_ij s2,  I'_jj = a − b c2 + I_ij s2,  I'_ij = b s2 + I_ij c2,
+      I'_ik = c I_ik − s I_jk,  I'_jk = s I_ik + c I_jk,  I'_kk = I_kk (fewer operations than
+      the product R I Rᵀ)."""
+    k = _axis_index(axis)
+    i, j = (k + 1) % 3, (k + 2) % 3
+    m, h, io = body
+    c = ca.cos(angle)
+    s = ca.sin(angle) if axis[k] > 0 else -ca.sin(angle)
+    c2, s2 = (c - s) * (c + s), 2 * (s * c)
+    a, bb = 0.5 * (io[i, i] + io[j, j]), 0.5 * (io[i, i] - io[j, j])
+    bc, xs = bb * c2, io[i, j] * s2
+    new = ca.SX.zeros(3, 3)
+    new[i, i], new[j, j], new[k, k] = a + bc - xs, a - bc + xs, io[k, k]
+    new[i, j] = new[j, i] = bb * s2 + io[i, j] * c2
+    new[i, k] = new[k, i] = c * io[i, k] - s * io[j, k]
+    new[j, k] = new[k, j] = s * io[i, k] + c * io[j, k]
+    hn = ca.SX.zeros(3, 1)
+    hn[i], hn[j], hn[k] = c * h[i] - s * h[j], s * h[i] + c * h[j], h[k]
+    return m, hn, new
+
+
+def mass_matrix(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> ca.SX:
+    """nq×nq symmetric M(q) [kg·m², kg·m, kg]; given ``q`` (the symbols ``local`` was built
+    from) composite inertias move in two stages where that is cheaper (same matrix)."""
     n = tree.nq
-    comp = composite_inertias(tree, sym, local)
+    comp = composite_inertias(tree, sym, local, q)
     M = ca.SX.zeros(n, n)
     for b in tree.bodies[1:]:
         if b.coordinate is None or comp[b.index] is None:
