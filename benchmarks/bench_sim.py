@@ -11,13 +11,16 @@ the two backends' trajectories; then the 10 s total-energy drift (generated kine
 potential_energy) of RK4 at 1 ms on seed000_finger (no friction, no input).
 """
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from generated import seed000_finger as f, seed003_planar_arm as arm
-from runtime.sim import MultiRigidPlant, Reference, RigidPlant, Simulator
-from runtime.sim.backend import select_backend
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere
+from generated import seed000_finger as f, seed003_planar_arm as arm  # noqa: E402
+from runtime.sim import MultiRigidPlant, Reference, RigidPlant, Simulator  # noqa: E402
+from runtime.sim.backend import select_backend  # noqa: E402
 
 REPEAT = 5
 BACKENDS = ("numpy", "c")
@@ -85,8 +88,8 @@ def energy():
     for b in BACKENDS:
         w, log = timed(Simulator(RigidPlant(f, friction=None, q0=q0, qd0=qd0, backend=b), dt=1e-3,
                                  control_period=0.1), 10.0, repeat=1)
-        K = f.kinetic_energy(log.x, log.v)[:, 0]
-        E = K + f.potential_energy(log.x)[:, 0]
+        K = f.kinetic_energy(log.x, log.v)
+        E = K + f.potential_energy(log.x)
         print(f"  {b:5s}: wall {w:.2f} s; max |E − E0| / max(|E0|, K0) = {np.max(np.abs(E - E[0])) / max(abs(E[0]), K[0]):.1e}")
 
 
