@@ -268,7 +268,7 @@ def Yg(q, p=P0):
 
 
 def theta_g(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order. (C backend)"""
+    """Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order. (C backend)"""
     s, b = _theta_g_s, _theta_g_b
     if (p is P0 or (type(p) is _nd and p.shape == (0,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((12,))

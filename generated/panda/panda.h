@@ -697,7 +697,7 @@ void panda_Yg(const double *q, const double *p, double *out);
 void panda_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* panda_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (28,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 28 doubles
  *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

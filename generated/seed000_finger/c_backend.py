@@ -637,7 +637,7 @@ def Yg(q, p=P0):
 
 
 def theta_g(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order. (C backend)"""
+    """Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order. (C backend)"""
     s, b = _theta_g_s, _theta_g_b
     if (p is P0 or (type(p) is _nd and p.shape == (10,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((16,))
@@ -697,7 +697,7 @@ def Yg_reduced(q, p=P0):
 
 
 def theta_g_reduced(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order. (C backend)"""
+    """Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order. (C backend)"""
     s, b = _theta_g_reduced_s, _theta_g_reduced_b
     if (p is P0 or (type(p) is _nd and p.shape == (10,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((16,))
@@ -757,7 +757,7 @@ def Yg_drive(q, p=P0):
 
 
 def theta_g_drive(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order. (C backend)"""
+    """Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order. (C backend)"""
     s, b = _theta_g_drive_s, _theta_g_drive_b
     if (p is P0 or (type(p) is _nd and p.shape == (10,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((16,))

@@ -1037,7 +1037,7 @@ void seed000_finger_Yg(const double *q, const double *p, double *out);
 void seed000_finger_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 16 doubles
  *   6 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
@@ -1094,7 +1094,7 @@ void seed000_finger_Yg_reduced(const double *q, const double *p, double *out);
 void seed000_finger_Yg_reduced_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_theta_g_reduced: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 16 doubles
  *   6 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
@@ -1151,7 +1151,7 @@ void seed000_finger_Yg_drive(const double *q, const double *p, double *out);
 void seed000_finger_Yg_drive_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed000_finger_theta_g_drive: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (16,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 16 doubles
  *   6 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

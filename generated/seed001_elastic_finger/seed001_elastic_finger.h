@@ -672,7 +672,7 @@ void seed001_elastic_finger_Yg(const double *q, const double *p, double *out);
 void seed001_elastic_finger_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
  *   4 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
@@ -729,7 +729,7 @@ void seed001_elastic_finger_Yg_drive(const double *q, const double *p, double *o
 void seed001_elastic_finger_Yg_drive_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed001_elastic_finger_theta_g_drive: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
  *   4 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

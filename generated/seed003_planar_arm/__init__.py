@@ -137,7 +137,7 @@ def Yg(q, p=P0):
 
 
 def theta_g(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    """Gravity parameters theta_g, (8,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order."""
     return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
 
 
@@ -147,7 +147,7 @@ def Yk(q, qd, p=P0):
 
 
 def theta_k(p=P0):
-    """Kinematic parameters theta_k [m], THETA_K_NAMES order (kinematic_parameters)."""
+    """Kinematic parameters theta_k, (2,) [m], THETA_K_NAMES order (kinematic_parameters)."""
     return _call(_k.theta_k_s, _k.theta_k_b, (p, NP, 'p'))
 
 

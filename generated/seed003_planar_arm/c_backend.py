@@ -258,7 +258,7 @@ def Yg(q, p=P0):
 
 
 def theta_g(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order. (C backend)"""
+    """Gravity parameters theta_g, (8,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order. (C backend)"""
     s, b = _theta_g_s, _theta_g_b
     if (p is P0 or (type(p) is _nd and p.shape == (6,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((8,))
@@ -278,7 +278,7 @@ def Yk(q, qd, p=P0):
 
 
 def theta_k(p=P0):
-    """Kinematic parameters theta_k [m], THETA_K_NAMES order (kinematic_parameters). (C backend)"""
+    """Kinematic parameters theta_k, (2,) [m], THETA_K_NAMES order (kinematic_parameters). (C backend)"""
     s, b = _theta_k_s, _theta_k_b
     if (p is P0 or (type(p) is _nd and p.shape == (6,) and p.dtype is _f8 and p.flags.c_contiguous)):
         out = _empty((2,))

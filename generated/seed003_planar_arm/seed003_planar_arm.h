@@ -317,7 +317,7 @@ void seed003_planar_arm_Yg(const double *q, const double *p, double *out);
 void seed003_planar_arm_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed003_planar_arm_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (8,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 8 doubles
  *   2 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
@@ -335,7 +335,7 @@ void seed003_planar_arm_Yk(const double *q, const double *qd, const double *p, d
 void seed003_planar_arm_Yk_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* seed003_planar_arm_theta_k: kinematic parameters.
- *   Kinematic parameters theta_k [m], THETA_K_NAMES order (kinematic_parameters).
+ *   Kinematic parameters theta_k, (2,) [m], THETA_K_NAMES order (kinematic_parameters).
  *   in  p: 6 doubles [parameters, see PARAM_NAMES]
  *   out out: 2 doubles
  *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

@@ -224,7 +224,7 @@ def Yg(q, p=P0):
 
 
 def theta_g(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    """Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order."""
     return _call(_k.theta_g_s, _k.theta_g_b, (p, NP, 'p'))
 
 
@@ -254,7 +254,7 @@ def Yg_reduced(q, p=P0):
 
 
 def theta_g_reduced(p=P0):
-    """Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order."""
+    """Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order."""
     return _call(_k.theta_g_reduced_s, _k.theta_g_reduced_b, (p, NP, 'p'))
 
 

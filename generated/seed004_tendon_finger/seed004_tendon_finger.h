@@ -719,7 +719,7 @@ void seed004_tendon_finger_Yg(const double *q, const double *p, double *out);
 void seed004_tendon_finger_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
  *   6 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
@@ -776,7 +776,7 @@ void seed004_tendon_finger_Yg_reduced(const double *q, const double *p, double *
 void seed004_tendon_finger_Yg_reduced_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* seed004_tendon_finger_theta_g_reduced: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (12,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
  *   6 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

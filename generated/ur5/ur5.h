@@ -583,7 +583,7 @@ void ur5_Yg(const double *q, const double *p, double *out);
 void ur5_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
 /* ur5_theta_g: gravity parameters.
- *   Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.
+ *   Gravity parameters theta_g, (24,): masses [kg] and first moments [kg·m] in THETA_G_NAMES order.
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 24 doubles
  *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */

@@ -95,7 +95,8 @@ def emit(ctx: DerivationContext) -> dict:
                         f"(seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, "
                         f"mc_z] per moving body. {coord}.")
         ctx.add(f"theta_g{s}", pin, _col(theta_g), (len(names_g),), "gravity parameters", f"theta_g{s}",
-                api_doc="Gravity parameters theta_g (masses [kg] and first moments [kg·m]), THETA_G_NAMES order.")
+                api_doc=f"Gravity parameters theta_g, ({len(names_g)},): masses [kg] and first moments [kg·m] in "
+                        "THETA_G_NAMES order.")
         constants[f"THETA_D_NAMES{S}"] = tuple(nm_x)
         constants[f"THETA_BASE_NAMES{S}"] = tuple(nm_x[k] for k in basis.indep)
         info[cs.kind or "joint"] = bp_info
@@ -107,7 +108,8 @@ def emit(ctx: DerivationContext) -> dict:
                             f"jacobian{s}(q)[:3] @ qd = Yk @ theta_k{s}(p) [m/s] (Cheah adaptive Jacobian, seed 003 "
                             f"eq. (4)), columns THETA_K_NAMES. {coord}; qd its rates.")
             ctx.add(f"theta_k{s}", pin, _col([sym.p[i] for i in idx]), (len(idx),), "kinematic parameters",
-                    f"theta_k{s}", api_doc="Kinematic parameters theta_k [m], THETA_K_NAMES order (kinematic_parameters).")
+                    f"theta_k{s}", api_doc=f"Kinematic parameters theta_k, ({len(idx)},) [m], THETA_K_NAMES order "
+                                          "(kinematic_parameters).")
     constants["THETA_G_NAMES"] = tuple(names_g)
     if kin is not None:
         constants["THETA_K_NAMES"] = tuple(kin[2])
