@@ -96,7 +96,7 @@ def force_run(method, stiffness, duration=T_RUN, *, dt=DT, integrator=INTEGRATOR
     return log.t, F, np.array([force_setpoint(t) for t in log.t]), log
 
 
-OLD_LOOP, OLD_PLANT = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, dz_pos=0.005), dict(actuator_damping=1e-3)
+OLD_LOOP, OLD_PLANT = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, ki_vel=0.0, dz_pos=0.005), dict(actuator_damping=1e-3)
 
 
 def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
