@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import casadi as ca
 import sympy as sp
 
 from modelgen.algorithms.kinematics import link_placements, world_placements

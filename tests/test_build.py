@@ -3,7 +3,6 @@ the committed generated/ is fresh; generated code needs neither SymPy nor CasADi
 
 from __future__ import annotations
 
-import filecmp
 import json
 import subprocess
 import sys
@@ -11,7 +10,6 @@ from pathlib import Path
 
 import pytest
 
-from modelgen import build as build_mod
 from modelgen.build import build, default_specs
 from modelgen.errors import VerificationError
 
@@ -130,6 +128,3 @@ def test_verify_cli_prints_table():
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "| M |" in r.stdout and "yes" in r.stdout
-
-
-_ = (filecmp, build_mod)

@@ -96,7 +96,6 @@ def check_base_rank(pkg, n_states=200, seed=2):
         X = rng.uniform(-np.pi, np.pi, (n_states, 4, n))
         W = np.concatenate(getattr(pkg, f"Yd{s}")(X[:, 0], X[:, 1], X[:, 2], X[:, 3]))
         Wb = np.concatenate(getattr(pkg, f"Yd_base{s}")(X[:, 0], X[:, 1], X[:, 2], X[:, 3]))
-        unit = lambda A: A / np.where(np.linalg.norm(A, axis=0) > 0, np.linalg.norm(A, axis=0), 1.0)  # noqa: E731
         rank = numerical_rank(W)
         assert Wb.shape[1] == rank, (s, Wb.shape, rank)
         assert numerical_rank(Wb) == Wb.shape[1]

@@ -4,7 +4,6 @@ exits 2 without a traceback, and an existing generated folder stays byte-identic
 from __future__ import annotations
 
 import hashlib
-import textwrap
 from pathlib import Path
 
 import pytest

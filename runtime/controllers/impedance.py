@@ -73,6 +73,13 @@ class _Friction:
             raise ValueError(f"friction observer: expected {n} coordinates, got {friction.n}")
         self.friction = friction
 
+    def reset(self) -> None:
+        """Back to the state at construction: no previous command or encoder sample, observer reset."""
+        self._u_prev = np.zeros(self.n)
+        self._th_prev = None
+        if self.friction is not None:
+            self.friction.reset()
+
     def _friction_comp(self, th, thd, tau):
         """τ̂_f (n,): EKF step, then b̂ v + ĉ sgn(v) with v the EKF velocity ('smooth') or the
         differenced motor encoder (θ_k − θ_{k−1})/T ('hard')."""
@@ -122,12 +129,6 @@ class JointImpedance(_Friction):
         self.gravity = bool(gravity)
         self._init_friction(friction, n)
         self.reset()
-
-    def reset(self) -> None:
-        self._u_prev = np.zeros(self.n)
-        self._th_prev = None
-        if self.friction is not None:
-            self.friction.reset()
 
     def setpoint(self, q_d, qd_d):
         """θ_s (n,), θ̇_s (n,) [rad, rad/s] for desired joint positions q_d and rates."""
@@ -188,12 +189,6 @@ class CartesianImpedance(_Friction):
         self.frame = frame
         self._init_friction(friction, self.n)
         self.reset()
-
-    def reset(self) -> None:
-        self._u_prev = np.zeros(self.n)
-        self._th_prev = None
-        if self.friction is not None:
-            self.friction.reset()
 
     def gravity_torque(self, th):
         """ḡ(θ) (n,) [N·m] per the ``gravity`` option."""

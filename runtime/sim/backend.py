@@ -93,3 +93,15 @@ def raw_kernel(mod, kernel, public, probe_inputs, shape):
     except Exception:  # a changed C-support API: use the public function
         return None
     return raw if ref.shape == out.shape and np.array_equal(out, ref) else None
+
+
+def bind_kernels(plant, model, space: str, p, backend: str) -> dict:
+    """Set the attributes every plant shares (model, space, p, backend, n, names, _M, _tau, _G,
+    _fk, _J) and return the kernel table of ``space``."""
+    plant.model, plant.space = model, space
+    plant.p = np.array(model.P0 if p is None else p, dtype=float)
+    mod, plant.backend = select_backend(model, backend)
+    k = kernels(mod, space)
+    plant.n, plant.names = k["n"], list(k["names"])
+    plant._M, plant._tau, plant._G, plant._fk, plant._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+    return k

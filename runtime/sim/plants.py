@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .backend import _checked_fd, kernels, raw_kernel, select_backend
+from .backend import _checked_fd, bind_kernels, raw_kernel, select_backend
 from .contact import Contact
 from .friction import Friction, elements_for
 
@@ -76,12 +76,7 @@ class RigidPlant:
     def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
                  contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None,
                  backend="auto"):
-        self.model, self.space = model, space
-        self.p = np.array(model.P0 if p is None else p, dtype=float)
-        mod, self.backend = select_backend(model, backend)
-        k = kernels(mod, space)
-        self.n, self.names = k["n"], list(k["names"])
-        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+        k = bind_kernels(self, model, space, p, backend)
         self._fd = _checked_fd(k["fd"], self._M, self._tau, self.n, self.p)
         self.gravity, self.frame, self.contact = bool(gravity), frame, contact
         self.friction = make_friction(model, space, self.p, friction, self.n)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .backend import kernels, select_backend
+from .backend import bind_kernels, kernels
 from .contact import Contact
 from .friction import Friction, elements_for
 
@@ -21,12 +21,7 @@ class _TwoMass:
     contact: Contact | None = None
 
     def _setup(self, model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend="auto"):
-        self.model, self.space = model, space
-        self.p = np.array(model.P0 if p is None else p, dtype=float)
-        mod, self.backend = select_backend(model, backend)
-        k = kernels(mod, space)
-        self.n, self.names = k["n"], list(k["names"])
-        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+        bind_kernels(self, model, space, p, backend)
         self.gravity, self.clamp_link, self.contact, self.frame = bool(gravity), bool(clamp_link), contact, frame
         n = self.n
         self.q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).reshape(n)
