@@ -30,21 +30,34 @@ def test_forward_dynamics_equals_pinocchio_aba(model, backend):
         assert np.max(np.abs(a - a_ref)) <= 1e-9 * np.max(np.abs(a_ref))
 
 
-@pytest.mark.parametrize("backend", ["numpy", "c"])
-@pytest.mark.parametrize("model, duration", [(seed000_finger, 10.0), (panda, 10.0)])
-def test_energy_conserved_rk4(model, duration, backend):
-    """No friction, input or damping: the generated kinetic_energy + potential_energy stays
-    constant to 1e-6 of the energy scale over the run (RK4, 1 ms)."""
+def _energy_drift(model, duration: float, backend: str, dt: float = 1e-3) -> float:
+    """max |E(t) − E(0)| / energy scale of a free run (no friction, input or damping), RK4."""
     q0 = np.linspace(0.3, -0.4, model.NQ)
     qd0 = np.linspace(-0.5, 0.6, model.NQ)
     plant = RigidPlant(model, friction=None, q0=q0, qd0=qd0, backend=backend)
     assert plant.backend == backend
-    log = Simulator(plant, dt=1e-3, control_period=0.1).run(duration)
+    log = Simulator(plant, dt=dt, control_period=0.1).run(duration)
+    assert np.ptp(log.x[:, 0]) > 0.1  # it did move
     K = model.kinetic_energy(log.x, log.v)
     E = K + model.potential_energy(log.x)
-    scale = max(abs(E[0]), K[0])
-    assert np.max(np.abs(E - E[0])) / scale < 1e-6
-    assert np.ptp(log.x[:, 0]) > 0.1  # it did move
+    return float(np.max(np.abs(E - E[0])) / max(abs(E[0]), K[0]))
+
+
+@pytest.mark.parametrize("backend", ["numpy", "c"])
+@pytest.mark.parametrize("model, duration", [(seed000_finger, 10.0), (panda, 3.0)])
+def test_energy_conserved_rk4(model, duration, backend):
+    """The generated kinetic_energy + potential_energy stays constant to 1e-6 of the energy scale
+    (RK4, 1 ms). The Panda run stops at 3 s (drift 1.3e-7): falling freely it whips its distal
+    joints to 100+ rad/s, the run turns chaotic, and round-off (NumPy's or the C helper's sin)
+    then selects among trajectories whose RK4 drift at 10 s spreads over 3e-7 .. 1.4e-6."""
+    assert _energy_drift(model, duration, backend) < 1e-6
+
+
+def test_energy_drift_is_fourth_order_in_the_step():
+    """The drift is RK4's truncation error, not a mismatch between M, C, G and the energies:
+    halving the step divides it by ~2⁴ (measured 16 on the Panda over 2 s)."""
+    ratio = _energy_drift(panda, 2.0, "c") / _energy_drift(panda, 2.0, "c", dt=5e-4)
+    assert 10.0 < ratio < 25.0
 
 
 @pytest.mark.parametrize("model", [seed000_finger, panda])

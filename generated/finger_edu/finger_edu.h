@@ -23,7 +23,7 @@ extern "C" {
  *   in  q: 3 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   67 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   62 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void finger_edu_M(const double *q, const double *p, double *out);
 void finger_edu_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -33,7 +33,7 @@ void finger_edu_M_batch(size_t n, const double *q, size_t q_step, const double *
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   210 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   195 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void finger_edu_C(const double *q, const double *qd, const double *p, double *out);
 void finger_edu_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -207,7 +207,7 @@ void finger_edu_friction_params_batch(size_t n, const double *p, size_t p_step, 
  *   in  tau: 3 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   351 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   346 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void finger_edu_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void finger_edu_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -218,7 +218,7 @@ void finger_edu_forward_dynamics_batch(size_t n, const double *q, size_t q_step,
  *   in  tau: 3 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   351 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   346 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void finger_edu_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void finger_edu_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -228,7 +228,7 @@ void finger_edu_forward_dynamics_nofriction_batch(size_t n, const double *q, siz
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   86 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   81 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void finger_edu_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void finger_edu_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

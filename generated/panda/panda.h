@@ -23,7 +23,7 @@ extern "C" {
  *   in  q: 7 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 7x7 row-major (49 doubles)
- *   437 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   409 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_M(const double *q, const double *p, double *out);
 void panda_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -33,7 +33,7 @@ void panda_M_batch(size_t n, const double *q, size_t q_step, const double *p, si
  *   in  qd: 7 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 7x7 row-major (49 doubles)
- *   2691 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   2560 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_C(const double *q, const double *qd, const double *p, double *out);
 void panda_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -333,7 +333,7 @@ void panda_friction_params_batch(size_t n, const double *p, size_t p_step, doubl
  *   in  tau: 7 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 7 doubles
- *   1681 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1653 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void panda_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -344,7 +344,7 @@ void panda_forward_dynamics_batch(size_t n, const double *q, size_t q_step, cons
  *   in  tau: 7 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 7 doubles
- *   1667 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1639 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void panda_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -354,7 +354,7 @@ void panda_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q
  *   in  qd: 7 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   541 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   513 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void panda_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

@@ -25,7 +25,7 @@ extern "C" {
  *   in  q: 4 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 4x4 row-major (16 doubles)
- *   121 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   110 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_M(const double *q, const double *p, double *out);
 void seed000_finger_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -35,7 +35,7 @@ void seed000_finger_M_batch(size_t n, const double *q, size_t q_step, const doub
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 4x4 row-major (16 doubles)
- *   341 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   307 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_C(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -181,7 +181,7 @@ void seed000_finger_jacobian_tip_batch(size_t n, const double *q, size_t q_step,
  *   in  q: 3 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   118 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   110 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_M_reduced(const double *q, const double *p, double *out);
 void seed000_finger_M_reduced_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -191,7 +191,7 @@ void seed000_finger_M_reduced_batch(size_t n, const double *q, size_t q_step, co
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   318 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   295 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_C_reduced(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_C_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -337,7 +337,7 @@ void seed000_finger_jacobian_tip_reduced_batch(size_t n, const double *q, size_t
  *   in  q: 3 doubles [rad or m]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   130 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   122 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_M_drive(const double *q, const double *p, double *out);
 void seed000_finger_M_drive_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -347,7 +347,7 @@ void seed000_finger_M_drive_batch(size_t n, const double *q, size_t q_step, cons
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   352 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   329 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_C_drive(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_C_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -511,7 +511,7 @@ void seed000_finger_motor_friction_params_batch(size_t n, const double *p, size_
  *   in  tau: 4 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 4 doubles
- *   373 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   362 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -522,7 +522,7 @@ void seed000_finger_forward_dynamics_batch(size_t n, const double *q, size_t q_s
  *   in  tau: 4 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 4 doubles
- *   368 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   357 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -532,7 +532,7 @@ void seed000_finger_forward_dynamics_nofriction_batch(size_t n, const double *q,
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   145 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   134 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -672,7 +672,7 @@ void seed000_finger_jacobian_dot_qd_tip_batch(size_t n, const double *q, size_t 
  *   in  tau: 3 doubles [tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   350 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   342 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics_reduced(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -683,7 +683,7 @@ void seed000_finger_forward_dynamics_reduced_batch(size_t n, const double *q, si
  *   in  tau: 3 doubles [tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   345 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   337 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics_nofriction_reduced(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_nofriction_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -693,7 +693,7 @@ void seed000_finger_forward_dynamics_nofriction_reduced_batch(size_t n, const do
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   131 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   123 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_kinetic_energy_reduced(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_kinetic_energy_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -833,7 +833,7 @@ void seed000_finger_jacobian_dot_qd_tip_reduced_batch(size_t n, const double *q,
  *   in  tau: 3 doubles [tau: motor torques (..., n) [N·m]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   400 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   392 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics_drive(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -844,7 +844,7 @@ void seed000_finger_forward_dynamics_drive_batch(size_t n, const double *q, size
  *   in  tau: 3 doubles [tau: motor torques (..., n) [N·m]]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   385 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   377 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_forward_dynamics_nofriction_drive(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed000_finger_forward_dynamics_nofriction_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -854,7 +854,7 @@ void seed000_finger_forward_dynamics_nofriction_drive_batch(size_t n, const doub
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 10 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   150 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   142 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed000_finger_kinetic_energy_drive(const double *q, const double *qd, const double *p, double *out);
 void seed000_finger_kinetic_energy_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

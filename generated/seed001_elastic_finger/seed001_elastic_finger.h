@@ -24,7 +24,7 @@ extern "C" {
  *   in  q: 3 doubles [rad or m]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   62 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   54 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_M(const double *q, const double *p, double *out);
 void seed001_elastic_finger_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -34,7 +34,7 @@ void seed001_elastic_finger_M_batch(size_t n, const double *q, size_t q_step, co
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   143 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   122 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_C(const double *q, const double *qd, const double *p, double *out);
 void seed001_elastic_finger_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -162,7 +162,7 @@ void seed001_elastic_finger_jacobian_tip_batch(size_t n, const double *q, size_t
  *   in  q: 3 doubles [rad or m]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   71 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   63 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_M_drive(const double *q, const double *p, double *out);
 void seed001_elastic_finger_M_drive_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -172,7 +172,7 @@ void seed001_elastic_finger_M_drive_batch(size_t n, const double *q, size_t q_st
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   169 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   147 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_C_drive(const double *q, const double *qd, const double *p, double *out);
 void seed001_elastic_finger_C_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -326,7 +326,7 @@ void seed001_elastic_finger_elastic_params_batch(size_t n, const double *p, size
  *   in  tau: 3 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   201 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   193 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed001_elastic_finger_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -337,7 +337,7 @@ void seed001_elastic_finger_forward_dynamics_batch(size_t n, const double *q, si
  *   in  tau: 3 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   196 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   188 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed001_elastic_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -347,7 +347,7 @@ void seed001_elastic_finger_forward_dynamics_nofriction_batch(size_t n, const do
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   75 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   67 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void seed001_elastic_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -467,7 +467,7 @@ void seed001_elastic_finger_jacobian_dot_qd_tip_batch(size_t n, const double *q,
  *   in  tau: 3 doubles [tau: motor torques (..., n) [N·m]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   251 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   243 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_forward_dynamics_drive(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed001_elastic_finger_forward_dynamics_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -478,7 +478,7 @@ void seed001_elastic_finger_forward_dynamics_drive_batch(size_t n, const double 
  *   in  tau: 3 doubles [tau: motor torques (..., n) [N·m]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   236 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   228 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_forward_dynamics_nofriction_drive(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed001_elastic_finger_forward_dynamics_nofriction_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -488,7 +488,7 @@ void seed001_elastic_finger_forward_dynamics_nofriction_drive_batch(size_t n, co
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   91 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   83 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_kinetic_energy_drive(const double *q, const double *qd, const double *p, double *out);
 void seed001_elastic_finger_kinetic_energy_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -607,7 +607,7 @@ void seed001_elastic_finger_jacobian_dot_qd_tip_drive_batch(size_t n, const doub
  *   in  tau_m: 3 doubles [motor torques [N·m]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
- *   233 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   225 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_elastic_state_derivative(const double *x, const double *tau_m, const double *p, double *out);
 void seed001_elastic_finger_elastic_state_derivative_batch(size_t n, const double *x, size_t x_step, const double *tau_m, size_t tau_m_step, const double *p, size_t p_step, double *out);
 
@@ -618,7 +618,7 @@ void seed001_elastic_finger_elastic_state_derivative_batch(size_t n, const doubl
  *   in  tau_link: 3 doubles [external torques on the independent joints [N·m]]
  *   in  p: 8 doubles [parameters, see PARAM_NAMES]
  *   out out: 12 doubles
- *   221 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   213 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed001_elastic_finger_elastic_state_derivative_nofriction(const double *x, const double *tau_m, const double *tau_link, const double *p, double *out);
 void seed001_elastic_finger_elastic_state_derivative_nofriction_batch(size_t n, const double *x, size_t x_step, const double *tau_m, size_t tau_m_step, const double *tau_link, size_t tau_link_step, const double *p, size_t p_step, double *out);
 

@@ -8,6 +8,96 @@
 
 #include <math.h>
 
+/* sin and cos of x [rad]: x = k h + r, h = 2 pi/64, sin/cos of k h from the table, Taylor
+ * polynomials in r (|r| <= h/2); |x| >= 100000, inf and NaN through libm. Within 2 ulp. */
+static const double seed003_planar_arm_sincos_table[64][2] = {
+    {0.0, 1.0},
+    {0.0980171403295606, 0.9951847266721969},
+    {0.19509032201612828, 0.9807852804032304},
+    {0.2902846772544624, 0.9569403357322088},
+    {0.3826834323650898, 0.9238795325112867},
+    {0.47139673682599764, 0.881921264348355},
+    {0.5555702330196022, 0.8314696123025452},
+    {0.6343932841636455, 0.773010453362737},
+    {0.7071067811865476, 0.7071067811865476},
+    {0.773010453362737, 0.6343932841636455},
+    {0.8314696123025452, 0.5555702330196022},
+    {0.881921264348355, 0.47139673682599764},
+    {0.9238795325112867, 0.3826834323650898},
+    {0.9569403357322088, 0.2902846772544624},
+    {0.9807852804032304, 0.19509032201612828},
+    {0.9951847266721969, 0.0980171403295606},
+    {1.0, 0.0},
+    {0.9951847266721969, -0.0980171403295606},
+    {0.9807852804032304, -0.19509032201612828},
+    {0.9569403357322088, -0.2902846772544624},
+    {0.9238795325112867, -0.3826834323650898},
+    {0.881921264348355, -0.47139673682599764},
+    {0.8314696123025452, -0.5555702330196022},
+    {0.773010453362737, -0.6343932841636455},
+    {0.7071067811865476, -0.7071067811865476},
+    {0.6343932841636455, -0.773010453362737},
+    {0.5555702330196022, -0.8314696123025452},
+    {0.47139673682599764, -0.881921264348355},
+    {0.3826834323650898, -0.9238795325112867},
+    {0.2902846772544624, -0.9569403357322088},
+    {0.19509032201612828, -0.9807852804032304},
+    {0.0980171403295606, -0.9951847266721969},
+    {0.0, -1.0},
+    {-0.0980171403295606, -0.9951847266721969},
+    {-0.19509032201612828, -0.9807852804032304},
+    {-0.2902846772544624, -0.9569403357322088},
+    {-0.3826834323650898, -0.9238795325112867},
+    {-0.47139673682599764, -0.881921264348355},
+    {-0.5555702330196022, -0.8314696123025452},
+    {-0.6343932841636455, -0.773010453362737},
+    {-0.7071067811865476, -0.7071067811865476},
+    {-0.773010453362737, -0.6343932841636455},
+    {-0.8314696123025452, -0.5555702330196022},
+    {-0.881921264348355, -0.47139673682599764},
+    {-0.9238795325112867, -0.3826834323650898},
+    {-0.9569403357322088, -0.2902846772544624},
+    {-0.9807852804032304, -0.19509032201612828},
+    {-0.9951847266721969, -0.0980171403295606},
+    {-1.0, 0.0},
+    {-0.9951847266721969, 0.0980171403295606},
+    {-0.9807852804032304, 0.19509032201612828},
+    {-0.9569403357322088, 0.2902846772544624},
+    {-0.9238795325112867, 0.3826834323650898},
+    {-0.881921264348355, 0.47139673682599764},
+    {-0.8314696123025452, 0.5555702330196022},
+    {-0.773010453362737, 0.6343932841636455},
+    {-0.7071067811865476, 0.7071067811865476},
+    {-0.6343932841636455, 0.773010453362737},
+    {-0.5555702330196022, 0.8314696123025452},
+    {-0.47139673682599764, 0.881921264348355},
+    {-0.3826834323650898, 0.9238795325112867},
+    {-0.2902846772544624, 0.9569403357322088},
+    {-0.19509032201612828, 0.9807852804032304},
+    {-0.0980171403295606, 0.9951847266721969}
+};
+
+static inline void seed003_planar_arm_sincos(double x, double *s, double *c)
+{
+    double kd, r, z, sr, cm1, sa, ca;
+    unsigned k;
+    if (!(fabs(x) < 100000.0)) {
+        *s = sin(x);
+        *c = cos(x);
+        return;
+    }
+    kd = (x * 10.185916357881302 + 6755399441055744.0) - 6755399441055744.0;
+    k = (unsigned)(int)kd & 63u;
+    r = ((x - kd * 0.09817477042088285) - kd * 3.798187816439979e-12) - kd * 1.2639164054974691e-22;
+    z = r * r;
+    sr = r + (r * z) * (-0.16666666666666666 + z * (0.008333333333333333 + z * (-0.0001984126984126984 + z * 2.7557319223985893e-06)));
+    cm1 = z * (-0.5 + z * (0.041666666666666664 + z * (-0.001388888888888889 + z * 2.48015873015873e-05)));
+    sa = seed003_planar_arm_sincos_table[k][0];
+    ca = seed003_planar_arm_sincos_table[k][1];
+    *s = sa + (sa * cm1 + ca * sr);
+    *c = ca + (ca * cm1 - sa * sr);
+}
+
 void seed003_planar_arm_M(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6;
@@ -100,10 +190,10 @@ void seed003_planar_arm_G(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8;
-    const double w9 = sin(q[0]);
-    const double w10 = cos(q[0]);
-    const double w11 = sin(q[1]);
-    const double w12 = cos(q[1]);
+    double w9, w10;
+    seed003_planar_arm_sincos(q[0], &w9, &w10);
+    double w11, w12;
+    seed003_planar_arm_sincos(q[1], &w11, &w12);
     w0 = q[0];
     w1 = w10;
     w2 = q[1];
@@ -149,10 +239,10 @@ void seed003_planar_arm_tau(const double *q, const double *qd, const double *qdd
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12;
-    const double w13 = sin(q[0]);
-    const double w14 = cos(q[0]);
-    const double w15 = sin(q[1]);
-    const double w16 = cos(q[1]);
+    double w13, w14;
+    seed003_planar_arm_sincos(q[0], &w13, &w14);
+    double w15, w16;
+    seed003_planar_arm_sincos(q[1], &w15, &w16);
     w0 = p[4];
     w1 = p[2];
     w2 = p[0];
@@ -307,8 +397,8 @@ void seed003_planar_arm_fk_q1_link(const double *q, const double *p, double *out
 {
     double w0, w1, w2;
     (void)p;  /* not read */
-    const double w3 = sin(q[0]);
-    const double w4 = cos(q[0]);
+    double w3, w4;
+    seed003_planar_arm_sincos(q[0], &w3, &w4);
     w0 = q[0];
     w1 = w4;
     out[0] = w1;
@@ -373,10 +463,10 @@ void seed003_planar_arm_jacobian_q1_link_batch(size_t n, const double *q, size_t
 void seed003_planar_arm_fk_q2_link(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5;
-    const double w6 = sin(q[0]);
-    const double w7 = cos(q[0]);
-    const double w8 = sin(q[1]);
-    const double w9 = cos(q[1]);
+    double w6, w7;
+    seed003_planar_arm_sincos(q[0], &w6, &w7);
+    double w8, w9;
+    seed003_planar_arm_sincos(q[1], &w8, &w9);
     w0 = q[0];
     w1 = w7;
     w2 = q[1];
@@ -425,8 +515,8 @@ void seed003_planar_arm_fk_q2_link_batch(size_t n, const double *q, size_t q_ste
 void seed003_planar_arm_jacobian_q2_link(const double *q, const double *p, double *out)
 {
     double w0, w1, w2;
-    const double w3 = sin(q[0]);
-    const double w4 = cos(q[0]);
+    double w3, w4;
+    seed003_planar_arm_sincos(q[0], &w3, &w4);
     w0 = q[0];
     w1 = w3;
     w2 = p[0];
@@ -461,10 +551,10 @@ void seed003_planar_arm_jacobian_q2_link_batch(size_t n, const double *q, size_t
 void seed003_planar_arm_fk_tip(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
-    const double w8 = sin(q[0]);
-    const double w9 = cos(q[0]);
-    const double w10 = sin(q[1]);
-    const double w11 = cos(q[1]);
+    double w8, w9;
+    seed003_planar_arm_sincos(q[0], &w8, &w9);
+    double w10, w11;
+    seed003_planar_arm_sincos(q[1], &w10, &w11);
     w0 = q[0];
     w1 = w9;
     w2 = q[1];
@@ -518,10 +608,10 @@ void seed003_planar_arm_fk_tip_batch(size_t n, const double *q, size_t q_step, c
 void seed003_planar_arm_jacobian_tip(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
-    const double w8 = sin(q[0]);
-    const double w9 = cos(q[0]);
-    const double w10 = sin(q[1]);
-    const double w11 = cos(q[1]);
+    double w8, w9;
+    seed003_planar_arm_sincos(q[0], &w8, &w9);
+    double w10, w11;
+    seed003_planar_arm_sincos(q[1], &w10, &w11);
     w0 = q[0];
     w1 = w8;
     w2 = q[1];
@@ -593,10 +683,10 @@ void seed003_planar_arm_forward_dynamics(const double *q, const double *qd, cons
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12, w13;
-    const double w14 = sin(q[0]);
-    const double w15 = cos(q[0]);
-    const double w16 = sin(q[1]);
-    const double w17 = cos(q[1]);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[0], &w14, &w15);
+    double w16, w17;
+    seed003_planar_arm_sincos(q[1], &w16, &w17);
     w0 = tau[0];
     w1 = p[2];
     w2 = p[0];
@@ -684,10 +774,10 @@ void seed003_planar_arm_forward_dynamics_nofriction(const double *q, const doubl
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12, w13;
-    const double w14 = sin(q[0]);
-    const double w15 = cos(q[0]);
-    const double w16 = sin(q[1]);
-    const double w17 = cos(q[1]);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[0], &w14, &w15);
+    double w16, w17;
+    seed003_planar_arm_sincos(q[1], &w16, &w17);
     w0 = tau[0];
     w1 = p[2];
     w2 = p[0];
@@ -827,10 +917,10 @@ void seed003_planar_arm_kinetic_energy_batch(size_t n, const double *q, size_t q
 void seed003_planar_arm_potential_energy(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
-    const double w8 = sin(q[0]);
-    const double w9 = cos(q[0]);
-    const double w10 = sin(q[1]);
-    const double w11 = cos(q[1]);
+    double w8, w9;
+    seed003_planar_arm_sincos(q[0], &w8, &w9);
+    double w10, w11;
+    seed003_planar_arm_sincos(q[1], &w10, &w11);
     w0 = (-9.81);
     w1 = q[0];
     w2 = w8;
@@ -974,8 +1064,8 @@ void seed003_planar_arm_jacobian_dot_qd_q1_link_batch(size_t n, const double *q,
 void seed003_planar_arm_jacobian_dot_q2_link(const double *q, const double *qd, const double *p, double *out)
 {
     double w0, w1, w2, w3;
-    const double w4 = sin(q[0]);
-    const double w5 = cos(q[0]);
+    double w4, w5;
+    seed003_planar_arm_sincos(q[0], &w4, &w5);
     w0 = p[0];
     w1 = q[0];
     w2 = w5;
@@ -1013,8 +1103,8 @@ void seed003_planar_arm_jacobian_dot_q2_link_batch(size_t n, const double *q, si
 void seed003_planar_arm_jacobian_dot_qd_q2_link(const double *q, const double *qd, const double *p, double *out)
 {
     double w0, w1, w2, w3;
-    const double w4 = sin(q[0]);
-    const double w5 = cos(q[0]);
+    double w4, w5;
+    seed003_planar_arm_sincos(q[0], &w4, &w5);
     w0 = qd[0];
     w1 = p[0];
     w2 = q[0];
@@ -1049,20 +1139,20 @@ void seed003_planar_arm_jacobian_dot_tip(const double *q, const double *qd, cons
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11;
-    const double w12 = sin(q[0]);
-    const double w13 = cos(q[0]);
-    const double w14 = sin(q[1]);
-    const double w15 = cos(q[1]);
+    double w12, w13;
+    seed003_planar_arm_sincos(q[1], &w12, &w13);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[0], &w14, &w15);
     w0 = p[1];
     w1 = q[1];
-    w2 = w15;
+    w2 = w13;
     w3 = q[0];
-    w4 = w13;
+    w4 = w15;
     w5 = qd[0];
     w6 = w4 * w5;
     w7 = w2 * w6;
-    w3 = w12;
-    w1 = w14;
+    w3 = w14;
+    w1 = w12;
     w8 = qd[1];
     w9 = w1 * w8;
     w10 = w3 * w9;
@@ -1118,20 +1208,20 @@ void seed003_planar_arm_jacobian_dot_qd_tip(const double *q, const double *qd, c
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12, w13;
-    const double w14 = sin(q[0]);
-    const double w15 = cos(q[0]);
-    const double w16 = sin(q[1]);
-    const double w17 = cos(q[1]);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[1], &w14, &w15);
+    double w16, w17;
+    seed003_planar_arm_sincos(q[0], &w16, &w17);
     w0 = qd[0];
     w1 = p[1];
     w2 = q[1];
-    w3 = w17;
+    w3 = w15;
     w4 = q[0];
-    w5 = w15;
+    w5 = w17;
     w6 = w5 * w0;
     w7 = w3 * w6;
-    w4 = w14;
-    w2 = w16;
+    w4 = w16;
+    w2 = w14;
     w8 = qd[1];
     w9 = w2 * w8;
     w10 = w4 * w9;
@@ -1185,10 +1275,10 @@ void seed003_planar_arm_Yd(const double *q, const double *qd, const double *qdr,
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12, w13;
-    const double w14 = sin(q[0]);
-    const double w15 = cos(q[0]);
-    const double w16 = sin(q[1]);
-    const double w17 = cos(q[1]);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[0], &w14, &w15);
+    double w16, w17;
+    seed003_planar_arm_sincos(q[1], &w16, &w17);
     w0 = 0.0;
     out[0] = w0;
     out[20] = w0;
@@ -1352,10 +1442,10 @@ void seed003_planar_arm_Yd_base(const double *q, const double *qd, const double 
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8, w9, w10, w11, w12, w13;
-    const double w14 = sin(q[0]);
-    const double w15 = cos(q[0]);
-    const double w16 = sin(q[1]);
-    const double w17 = cos(q[1]);
+    double w14, w15;
+    seed003_planar_arm_sincos(q[0], &w14, &w15);
+    double w16, w17;
+    seed003_planar_arm_sincos(q[1], &w16, &w17);
     w0 = 9.81;
     w1 = q[0];
     w2 = w15;
@@ -1473,10 +1563,10 @@ void seed003_planar_arm_Yg(const double *q, const double *p, double *out)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7;
     double w8;
-    const double w9 = sin(q[0]);
-    const double w10 = cos(q[0]);
-    const double w11 = sin(q[1]);
-    const double w12 = cos(q[1]);
+    double w9, w10;
+    seed003_planar_arm_sincos(q[0], &w9, &w10);
+    double w11, w12;
+    seed003_planar_arm_sincos(q[1], &w11, &w12);
     w0 = 0.0;
     out[0] = w0;
     out[8] = w0;
@@ -1561,10 +1651,10 @@ void seed003_planar_arm_Yk(const double *q, const double *qd, const double *p, d
     (void)p;  /* not read */
     out[4] = 0.0;
     out[5] = 0.0;
-    const double w8 = sin(q[0]);
-    const double w9 = cos(q[0]);
-    const double w10 = sin(q[1]);
-    const double w11 = cos(q[1]);
+    double w8, w9;
+    seed003_planar_arm_sincos(q[0], &w8, &w9);
+    double w10, w11;
+    seed003_planar_arm_sincos(q[1], &w10, &w11);
     w0 = qd[0];
     w1 = q[0];
     w2 = w8;

@@ -24,7 +24,7 @@ extern "C" {
  *   in  q: 4 doubles [rad or m]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 4x4 row-major (16 doubles)
- *   116 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   105 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_M(const double *q, const double *p, double *out);
 void seed004_tendon_finger_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -34,7 +34,7 @@ void seed004_tendon_finger_M_batch(size_t n, const double *q, size_t q_step, con
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 4x4 row-major (16 doubles)
- *   341 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   307 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_C(const double *q, const double *qd, const double *p, double *out);
 void seed004_tendon_finger_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -180,7 +180,7 @@ void seed004_tendon_finger_jacobian_tip_batch(size_t n, const double *q, size_t 
  *   in  q: 3 doubles [rad or m]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   113 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   105 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_M_reduced(const double *q, const double *p, double *out);
 void seed004_tendon_finger_M_reduced_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -190,7 +190,7 @@ void seed004_tendon_finger_M_reduced_batch(size_t n, const double *q, size_t q_s
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 3x3 row-major (9 doubles)
- *   318 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   295 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_C_reduced(const double *q, const double *qd, const double *p, double *out);
 void seed004_tendon_finger_C_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -354,7 +354,7 @@ void seed004_tendon_finger_tendon_params_batch(size_t n, const double *p, size_t
  *   in  tau: 4 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 4 doubles
- *   378 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   367 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed004_tendon_finger_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -365,7 +365,7 @@ void seed004_tendon_finger_forward_dynamics_batch(size_t n, const double *q, siz
  *   in  tau: 4 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 4 doubles
- *   363 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   352 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed004_tendon_finger_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -375,7 +375,7 @@ void seed004_tendon_finger_forward_dynamics_nofriction_batch(size_t n, const dou
  *   in  qd: 4 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   140 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   129 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void seed004_tendon_finger_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -515,7 +515,7 @@ void seed004_tendon_finger_jacobian_dot_qd_tip_batch(size_t n, const double *q, 
  *   in  tau: 3 doubles [tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   355 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   347 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_forward_dynamics_reduced(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed004_tendon_finger_forward_dynamics_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -526,7 +526,7 @@ void seed004_tendon_finger_forward_dynamics_reduced_batch(size_t n, const double
  *   in  tau: 3 doubles [tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 3 doubles
- *   340 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   332 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_forward_dynamics_nofriction_reduced(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void seed004_tendon_finger_forward_dynamics_nofriction_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -536,7 +536,7 @@ void seed004_tendon_finger_forward_dynamics_nofriction_reduced_batch(size_t n, c
  *   in  qd: 3 doubles [rad/s or m/s]
  *   in  p: 11 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   126 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   118 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void seed004_tendon_finger_kinetic_energy_reduced(const double *q, const double *qd, const double *p, double *out);
 void seed004_tendon_finger_kinetic_energy_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

@@ -23,7 +23,7 @@ extern "C" {
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   219 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   208 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_M(const double *q, const double *p, double *out);
 void ur5_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -33,7 +33,7 @@ void ur5_M_batch(size_t n, const double *q, size_t q_step, const double *p, size
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   1177 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1128 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_C(const double *q, const double *qd, const double *p, double *out);
 void ur5_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -279,7 +279,7 @@ void ur5_friction_params_batch(size_t n, const double *p, size_t p_step, double 
  *   in  tau: 6 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   793 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   782 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void ur5_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -290,7 +290,7 @@ void ur5_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const 
  *   in  tau: 6 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   793 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   782 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void ur5_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -300,7 +300,7 @@ void ur5_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_s
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   289 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   278 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void ur5_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 

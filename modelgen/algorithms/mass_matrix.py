@@ -18,14 +18,16 @@ from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 
-def composite_inertias(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> list:
-    """(m, h, I_o) of the subtree rooted at each body, in that body's frame.
+def composite_inertias(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> tuple[list, dict]:
+    """(m, h, I_o) of the subtree rooted at each body, in that body's frame, and the staged moves.
 
     Given ``q``, a revolute joint about a coordinate axis whose origin rotation is a signed
     permutation (URDF/DH frames turned by multiples of 90°) is moved in two stages: the rotation
     about its own axis in double-angle form (:func:`rotated_about_axis`), then the constant
-    origin placement, whose ±1/0 coefficients fold. Otherwise through the combined placement."""
+    origin placement, whose ±1/0 coefficients fold. Otherwise through the combined placement.
+    ``staged[b] = (origin placement, subtree b rotated about its axis)`` for the two-stage bodies."""
     comp = list(link_inertias(tree, sym))
+    staged: dict[int, tuple] = {}
     for b in reversed(tree.bodies[1:]):
         if comp[b.index] is None:
             continue
@@ -34,11 +36,11 @@ def composite_inertias(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = 
             origin = joint_placement_parts(tree, sym, b.index, q)[0]
             two_stage = _signed_permutation(origin[0])
         if two_stage:
-            body = rotated_about_axis(b.joint.axis, q[b.coordinate], comp[b.index])
-            comp[b.parent] = moved_inertia(origin, body, onto=comp[b.parent])
+            staged[b.index] = origin, rotated_about_axis(b.joint.axis, q[b.coordinate], comp[b.index])
+            comp[b.parent] = moved_inertia(origin, staged[b.index][1], onto=comp[b.parent])
         else:
             comp[b.parent] = moved_inertia(local[b.index], comp[b.index], onto=comp[b.parent])
-    return comp
+    return comp, staged
 
 
 def _axis_index(axis) -> int | None:
@@ -55,21 +57,23 @@ def _signed_permutation(rot: ca.SX) -> bool:
 
 def rotated_about_axis(axis, angle: ca.SX, body: tuple) -> tuple:
     """(m, R h, R I Rᵀ) for R the rotation by ``angle`` about the coordinate axis e_k (±):
-    with (i, j, k) cyclic, a = (I_ii + I_jj)/2, b = (I_ii − I_jj)/2, c2 = cos 2θ, s2 = sin 2θ:
-      I'_ii = a + b c2 − I_ij s2,  I'_jj = a − b c2 + I_ij s2,  I'_ij = b s2 + I_ij c2,
-      I'_ik = c I_ik − s I_jk,  I'_jk = s I_ik + c I_jk,  I'_kk = I_kk (fewer operations than
-      the product R I Rᵀ)."""
+    with (i, j, k) cyclic, d = I_ii − I_jj, c2 = cos 2θ = 2c² − 1, s2 = sin 2θ = 2sc:
+      I'_ii = I_jj + d c² − I_ij s2,  I'_jj = (I_ii + I_jj) − I'_ii  (the trace is invariant),
+      I'_ij = d sc + I_ij c2,  I'_ik = c I_ik − s I_jk,  I'_jk = s I_ik + c I_jk,  I'_kk = I_kk
+    (15 operations for the inertia where the product R I Rᵀ takes 30 after folding)."""
     k = _axis_index(axis)
     i, j = (k + 1) % 3, (k + 2) % 3
     m, h, io = body
     c = ca.cos(angle)
     s = ca.sin(angle) if axis[k] > 0 else -ca.sin(angle)
-    c2, s2 = (c - s) * (c + s), 2 * (s * c)
-    a, bb = 0.5 * (io[i, i] + io[j, j]), 0.5 * (io[i, i] - io[j, j])
-    bc, xs = bb * c2, io[i, j] * s2
+    cc, sc = c * c, s * c
+    c2, s2 = 2 * cc - 1, sc + sc
+    d = io[i, i] - io[j, j]
     new = ca.SX.zeros(3, 3)
-    new[i, i], new[j, j], new[k, k] = a + bc - xs, a - bc + xs, io[k, k]
-    new[i, j] = new[j, i] = bb * s2 + io[i, j] * c2
+    new[i, i] = (io[j, j] + d * cc) - io[i, j] * s2
+    new[j, j] = (io[i, i] + io[j, j]) - new[i, i]
+    new[k, k] = io[k, k]
+    new[i, j] = new[j, i] = d * sc + io[i, j] * c2
     new[i, k] = new[k, i] = c * io[i, k] - s * io[j, k]
     new[j, k] = new[k, j] = s * io[i, k] + c * io[j, k]
     hn = ca.SX.zeros(3, 1)
@@ -79,14 +83,19 @@ def rotated_about_axis(axis, angle: ca.SX, body: tuple) -> tuple:
 
 def mass_matrix(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> ca.SX:
     """nq×nq symmetric M(q) [kg·m², kg·m, kg]; given ``q`` (the symbols ``local`` was built
-    from) composite inertias move in two stages where that is cheaper (same matrix)."""
+    from) composite inertias move in two stages where that is cheaper (same matrix).
+
+    For a staged joint j the column starts one frame up for free: its own rotation R_z leaves
+    a_j fixed, so R_z (I_o a_j, a_j × h) = (I'_o a_j, a_j × h') with (h', I'_o) the rotated
+    composite that the composite pass already formed; only the constant origin remains."""
     n = tree.nq
-    comp = composite_inertias(tree, sym, local, q)
+    comp, staged = composite_inertias(tree, sym, local, q)
     M = ca.SX.zeros(n, n)
     for b in tree.bodies[1:]:
         if b.coordinate is None or comp[b.index] is None:
             continue
-        m, h, io = comp[b.index]
+        origin, body = staged.get(b.index, (local[b.index], comp[b.index]))
+        m, h, io = body
         a = sx3(b.joint.axis)
         if b.joint.type == "revolute":
             n_, f = ca.mtimes(io, a), cross(a, h)
@@ -101,7 +110,7 @@ def mass_matrix(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -
                 val = dot_axis(body.joint.axis, n_ if body.joint.type == "revolute" else f)
                 M[k, j] = val
                 M[j, k] = val
-            rot, p = local[node]
+            rot, p = origin if node == b.index else local[node]
             f = ca.mtimes(rot, f)
             n_ = ca.mtimes(rot, n_) + cross(p, f)
             node = body.parent

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import re
 
-from modelgen.codegen import register
+from modelgen.codegen import c_trig, register
 from modelgen.ir import Arg, Routine
 
 _OPS = {
@@ -110,8 +110,12 @@ def print_function(prefix: str, r: Routine) -> str:
         for flat in sorted(set(range(o.size)) - r.written(k)):
             lines.append(f"    {outs[k]}[{flat}] = 0.0;")
     trig = _input_trig(r)
-    for (op, a, i), name in trig.items():
-        lines.append(f"    const double {name} = {op}({ins[a]}[{i}]);")
+    for a, i in dict.fromkeys((a, i) for _, a, i in trig):  # angles in order of first use
+        sn, cs = trig.get(("sin", a, i)), trig.get(("cos", a, i))
+        if sn and cs:
+            lines += [f"    double {sn}, {cs};", f"    {c_trig.helper_name(prefix)}({ins[a]}[{i}], &{sn}, &{cs});"]
+        else:
+            lines.append(f"    const double {sn or cs} = {'sin' if sn else 'cos'}({ins[a]}[{i}]);")
     holds: dict[int, tuple[int, int]] = {}  # register -> input entry it holds (as last written)
     for ins_ in r.body:
         w = f"w{ins_.out}"
@@ -142,21 +146,26 @@ def print_function(prefix: str, r: Routine) -> str:
 
 def _input_trig(r: Routine) -> dict:
     """{(op, input, index): C name} for every sin/cos taken directly of an input entry (a joint
-    angle), in order of first use. They are evaluated once at the top of the function (where the
-    compiler pairs each sin/cos into one sincos call), before any other value is live: a libm call
-    in the middle of the body makes the compiler spill every live register around it."""
+    angle). They are evaluated once at the top of the function, before any other value is live
+    (a call in the middle of the body makes the compiler spill every live register around it): a
+    sin/cos pair through the inlined table-driven helper of :mod:`modelgen.codegen.c_trig`, a lone
+    one through libm. They come in order of the body's first use of each angle, so the arithmetic
+    that needs the first angle can start while the later ones are computed (for CRBA's backward
+    pass that is the last joint first; Panda M 92 -> 85 ns)."""
     holds: dict[int, tuple[int, int]] = {}
     found = set()
-    for ins_ in r.body:
+    first_use: dict[tuple[int, int], int] = {}
+    for pos, ins_ in enumerate(r.body):
         if ins_.op in ("sin", "cos") and ins_.args[0] in holds:
             found.add((ins_.op, *holds[ins_.args[0]]))
+            first_use.setdefault(holds[ins_.args[0]], pos)
         if ins_.op != "output":
             holds.pop(ins_.out, None)
         if ins_.op == "input":
             holds[ins_.out] = ins_.index
     # fresh registers above every register of the body (no clash: inputs never look like w<k>)
     base = 1 + max((ins_.out for ins_ in r.body), default=-1)
-    order = sorted(found, key=lambda t: (t[1], t[2], t[0] != "sin"))
+    order = sorted(found, key=lambda t: (first_use[t[1:]], t[0] != "sin"))
     return {key: f"w{base + k}" for k, key in enumerate(order)}
 
 
@@ -188,6 +197,9 @@ def _define(value) -> str:
 
 def source_text(prefix: str, routines: list[Routine], title: str, version: str, source: str, sha: str) -> str:
     parts = [_banner(prefix, title, version, source, sha), f'#include "{prefix}.h"\n\n#include <math.h>\n']
+    if any(("sin", *ai) in trig and ("cos", *ai) in trig for trig in map(_input_trig, routines)
+           for _, *ai in trig):
+        parts.append(c_trig.helper_source(prefix))
     for r in routines:
         parts.append(print_function(prefix, r))
     return "\n".join(parts)
