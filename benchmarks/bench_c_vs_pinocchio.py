@@ -42,6 +42,7 @@ PAIRS = [("M", "pin_crba", 4.0), ("C", "pin_computeCoriolisMatrix", 2.0), ("G", 
          ("tau", "pin_rnea", 5.0), ("Yd", "pin_computeJointTorqueRegressor", None),
          ("jacobian_tip", "pin_computeFrameJacobian", None), ("forward_dynamics_nofriction", "pin_aba", 1.0)]
 RUNS = 3
+CHECK_M_TOL = 1e-9  # max |our C M − Pinocchio's crba| the harness reports (check_M)
 AXES = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
 
 
@@ -110,6 +111,7 @@ def main(argv: list[str]) -> int:
     specs = [Path(s) for s in argv] or [ROOT / "specs" / "seed000_finger.yaml", ROOT / "specs" / "panda.yaml"]
     exe = harness()
     print(f"C kernels: cc {' '.join(c_runtime.CFLAGS)}; Pinocchio {pin.__version__}: c++ {' '.join(CXXFLAGS)}")
+    bad: list[str] = []
     with tempfile.TemporaryDirectory() as tmp:
         res = build(specs, Path(tmp), verify=False, log=lambda m: None, compile_c=True)
         if res.failed:
@@ -129,7 +131,9 @@ def main(argv: list[str]) -> int:
                 for k, v in (line.split() for line in out.stdout.splitlines()):
                     t[k] = min(t.get(k, float("inf")), float(v))
             print(f"\n{spec.name} (nq = {model.tree.nq}); M check vs crba: max |diff| = {t['check_M']:.1e}")
-            print(f"| kernel | ours C [ns] | Pinocchio | Pinocchio [ns] | ratio | target |\n|---|---|---|---|---|---|")
+            if not t["check_M"] <= CHECK_M_TOL:  # NaN fails too
+                bad.append(f"{spec.name}: M vs crba max |diff| = {t['check_M']:.1e} > {CHECK_M_TOL:g}")
+            print("| kernel | ours C [ns] | Pinocchio | Pinocchio [ns] | ratio | target |\n|---|---|---|---|---|---|")
             for ours, theirs, target in PAIRS:
                 if f"c_{ours}" not in t:
                     print(f"| {ours} | (no kernel) | {theirs[4:]} | {t[theirs]:.0f} | | |")
@@ -137,6 +141,10 @@ def main(argv: list[str]) -> int:
                 ratio = t[theirs] / t[f"c_{ours}"]
                 verdict = "" if target is None else (f"≥{target:g}× " + ("met" if ratio >= target else "MISSED"))
                 print(f"| {ours} | {t[f'c_{ours}']:.0f} | {theirs[4:]} | {t[theirs]:.0f} | {ratio:.1f}× | {verdict} |")
+    if bad:
+        print("error: the harness's M check failed (the timings compare different models):\n  "
+              + "\n  ".join(bad), file=sys.stderr)
+        return 1
     return 0
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import sys
 import tempfile
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -23,17 +22,14 @@ import pinocchio as pin
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))  # for _timing, however the script is started
 
+from _timing import per_call  # noqa: E402
 from modelgen.build import build, import_staged  # noqa: E402
 from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
 from modelgen.spec.load import load_spec  # noqa: E402
 
 BATCH = 10_000
-
-
-def per_call(fn, number: int) -> float:
-    """Best of 5 repeats, µs per call."""
-    return min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6
 
 
 def bench(spec_path: Path, out: Path) -> list[str]:
@@ -61,12 +57,13 @@ def bench(spec_path: Path, out: Path) -> list[str]:
     def pin_loop():
         for a, b, c in zip(QP, VP, TP):
             pin.aba(m, d, a, b, c)
-    t = {"ours": per_call(lambda: pkg.forward_dynamics_nofriction(q, qd, tau), 2000),
-         "ours+friction": per_call(lambda: pkg.forward_dynamics(q, qd, tau), 2000),
-         "numpy M→solve": per_call(numpy_solve, 2000),
-         "pin.aba": per_call(lambda: pin.aba(m, d, qp, vp, tp), 2000),
-         "ours batch": per_call(lambda: pkg.forward_dynamics_nofriction(Q, QD, TAU), 3) / BATCH,
-         "pin.aba loop": per_call(pin_loop, 1) / BATCH}
+    seconds = {"ours": per_call(lambda: pkg.forward_dynamics_nofriction(q, qd, tau), 2000),
+               "ours+friction": per_call(lambda: pkg.forward_dynamics(q, qd, tau), 2000),
+               "numpy M→solve": per_call(numpy_solve, 2000),
+               "pin.aba": per_call(lambda: pin.aba(m, d, qp, vp, tp), 2000),
+               "ours batch": per_call(lambda: pkg.forward_dynamics_nofriction(Q, QD, TAU), 3) / BATCH,
+               "pin.aba loop": per_call(pin_loop, 1) / BATCH}
+    t = {k: s * 1e6 for k, s in seconds.items()}  # µs per state
     lines = [f"## {spec.name} (nq = {n})", "",
              f"ops: forward_dynamics_nofriction {ops['forward_dynamics_nofriction']}, forward_dynamics "
              f"{ops['forward_dynamics']}; for scale M {ops['M']}, tau {ops['tau']}, C {ops['C']}", "",

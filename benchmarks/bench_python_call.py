@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import sys
 import tempfile
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -19,15 +18,12 @@ import pinocchio as pin
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))  # for _timing, however the script is started
 
+from _timing import per_call  # noqa: E402
 from modelgen.build import build, import_staged  # noqa: E402
 from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
 from modelgen.spec.load import load_spec  # noqa: E402
-
-
-def per_call(fn, number: int) -> float:
-    """Best of 5 repeats, seconds per call."""
-    return min(timeit.repeat(fn, number=number, repeat=5)) / number
 
 
 def main(argv: list[str]) -> int:

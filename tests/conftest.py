@@ -1,14 +1,28 @@
-"""Shared fixtures: build a spec into a temporary generated folder and import it."""
+"""Shared fixtures and helpers: build a spec into a temporary generated folder and import it,
+parameter vectors with named overrides, the strict C flags."""
 
 from __future__ import annotations
 
 import itertools
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+STRICT = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror")  # strict C99, warnings are errors
 _counter = itertools.count()
+
+
+def params(pkg, **overrides: float) -> np.ndarray:
+    """A float copy of ``pkg.P0`` with the named entries replaced, e.g. ``params(tf, g=0.0)``."""
+    p = np.array(pkg.P0, dtype=float)
+    names = list(pkg.PARAM_NAMES)
+    for name, value in overrides.items():
+        if name not in names:
+            raise KeyError(f"{pkg.NAME}: no parameter {name!r} (has {', '.join(names)})")
+        p[names.index(name)] = value
+    return p
 
 
 def build_and_import(spec_path: Path, out: Path, verify: bool = False):

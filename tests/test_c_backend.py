@@ -1,7 +1,7 @@
-"""Generated C: golden text for a 1-joint pendulum, strict compilation (gcc, and clang when
-present) of every shipped spec and random chains, C == NumPy to 1e-12 on every kernel, the C
-backend through the Pinocchio gate, AddressSanitizer/UBSan on 10,000 states, NaN/inf
-propagation, deterministic text, the standalone example and first-use compilation."""
+"""Generated C: golden text for a 1-joint pendulum, strict compilation ($CC or cc/gcc/clang,
+and clang when present) of every shipped spec and random chains, C == NumPy to 1e-12 on every
+kernel, the C backend through the Pinocchio gate, AddressSanitizer/UBSan on 10,000 states,
+NaN/inf propagation, deterministic text, the standalone example and first-use compilation."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import STRICT
 from modelgen.build import build, default_specs, import_staged
 from modelgen.codegen import c_runtime
 from modelgen.codegen.c_printer import print_function, signature
@@ -24,8 +25,7 @@ from tests.chains import chain_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = default_specs(ROOT)
-STRICT = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
-CC = shutil.which("gcc") or shutil.which("cc")
+CC = c_runtime.find_compiler()  # a command list ($CC honoured), None without a compiler
 CLANG = shutil.which("clang")
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
 
@@ -87,10 +87,10 @@ void pendulum_G_batch(size_t n, const double *q, size_t q_step, const double *p,
 """
 
 
-def _compile_strict(folder: Path, name: str, compiler: str) -> None:
+def _compile_strict(folder: Path, name: str, compiler: list[str]) -> None:
     """The package's library, compiled with the strict warning flags on top of its own."""
     target = folder / c_runtime.library_name(folder, name)
-    c_runtime.compile_library(folder, name, target, [compiler], c_runtime.CFLAGS + STRICT[2:])
+    c_runtime.compile_library(folder, name, target, compiler, c_runtime.CFLAGS + STRICT[2:])
 
 
 @pytest.fixture(scope="module")
@@ -103,17 +103,6 @@ def shipped(tmp_path_factory):
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(lambda name: _compile_strict(out / name, name, CC), res.built))
     return out, res.built
-
-
-def _states(r, rng, n=None):
-    shape = () if n is None else (n,)
-    out = []
-    for a in r.inputs:
-        if a.name == "p":
-            out.append(None)
-        else:
-            out.append(rng.uniform(-np.pi, np.pi, shape + (a.size,)))
-    return out
 
 
 def _agree(ours, ref, what):
@@ -234,7 +223,7 @@ def test_sanitizers_report_nothing_on_10000_states(shipped, tmp_path, name):
     model = derive(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml"))
     (tmp_path / "driver.c").write_text(_driver(name, model.routines, 10_000))
     exe = tmp_path / "driver"
-    subprocess.run([CC, "-std=c99", "-O0", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+    subprocess.run([*CC, "-std=c99", "-O0", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
                     f"-I{folder}", "-o", str(exe), str(tmp_path / "driver.c"), str(folder / f"{name}.c"), "-lm"],
                    check=True)
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
@@ -250,7 +239,7 @@ def test_random_chains_compile_strict_and_match_numpy(tmp_path, seed):
     out = tmp_path / "gen"
     assert not build([spec], out, verify=False, log=lambda m: None).failed
     name = f"chain{seed}"
-    for compiler in [CC] + ([CLANG] if CLANG else []):
+    for compiler in [CC] + ([[CLANG]] if CLANG else []):
         _compile_strict(out / name, name, compiler)
     pkg = import_staged(out, name)
     rng = np.random.default_rng(seed)
@@ -264,7 +253,7 @@ def test_every_example_compiles_strict(shipped):
     """example.c of every model (including panda, which has no parameters) is strict C99."""
     out, names = shipped
     for name in names:
-        subprocess.run([CC, *STRICT, "-fsyntax-only", f"-I{out / name}", str(out / name / "example.c")], check=True)
+        subprocess.run([*CC, *STRICT, "-fsyntax-only", f"-I{out / name}", str(out / name / "example.c")], check=True)
 
 
 @pytest.mark.skipif(CLANG is None, reason="clang not installed")
@@ -291,8 +280,8 @@ def test_standalone_example_builds_with_plain_cc(shipped, tmp_path):
     name = "seed003_planar_arm"
     folder = out / name
     exe = tmp_path / "example"
-    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-o", str(exe),
-                    str(folder / "example.c"), str(folder / f"{name}.c"), "-lm"], check=True)
+    subprocess.run([*CC, *STRICT, "-o", str(exe), str(folder / "example.c"), str(folder / f"{name}.c"), "-lm"],
+                   check=True)
     assert f"cc -std=c99 -O2 -o example example.c {name}.c -lm" in (folder / "example.c").read_text()
     res = subprocess.run([str(exe)], capture_output=True, text=True, check=True)
     printed = np.array([[float(x) for x in line.split()] for line in res.stdout.splitlines()[1:]])

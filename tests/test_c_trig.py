@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import ctypes
-import shutil
 import subprocess
 
 import mpmath as mp
 import numpy as np
 import pytest
 
-from modelgen.codegen import c_trig
+from conftest import STRICT
+from modelgen.codegen import c_runtime, c_trig
 
-CC = shutil.which("gcc") or shutil.which("cc")
+CC = c_runtime.find_compiler()  # a command list ($CC honoured), None without a compiler
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler")
 
 
@@ -25,8 +25,7 @@ def sincos(tmp_path_factory):
                    + "void t_eval(const double *x, double *s, double *c, long n)\n"
                      "{\n    long i;\n    for (i = 0; i < n; ++i) t_sincos(x[i], s + i, c + i);\n}\n")
     lib = tmp / "t.so"
-    subprocess.run([CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-fPIC", "-shared",
-                    str(src), "-o", str(lib), "-lm"], check=True)
+    subprocess.run([*CC, *STRICT, "-fPIC", "-shared", str(src), "-o", str(lib), "-lm"], check=True)
     dll = ctypes.CDLL(str(lib))
     ptr = ctypes.POINTER(ctypes.c_double)
 

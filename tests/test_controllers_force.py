@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import params
 from generated import seed001_elastic_finger as F1
 from generated import seed004_tendon_finger as F4
 from runtime.controllers.ekf_friction import FrictionEKF, FrictionObserverBank
@@ -19,8 +20,7 @@ from runtime.sim.api import Measurement, Reference
 EKF_KW = dict(inertia=2e-4, dt=1e-3, Q=[1e-10, 1e-6, 1e-6, 1e-12, 1e-11], R=[1e-10, 1e-8], smoothing=0.02)
 A1 = np.asarray(F1.ACTUATION)
 K1, JM1, BM1 = np.asarray(F1.elastic_params()).T
-P4 = np.array(F4.P0)
-P4[list(F4.PARAM_NAMES).index("g")] = 0.0
+P4 = params(F4, g=0.0)
 
 
 def _fd_jacobian(ekf, x, u, h=1e-7):
@@ -191,8 +191,6 @@ def test_mass_regressor_reproduces_gravity_and_identification_is_exact():
 
 
 def test_mass_regressor_from_gravity_regressor_matches():
-    if not hasattr(F1, "Yg"):
-        pytest.skip("generated/seed001_elastic_finger has no Yg yet: rebuild generated/ (modelgen build)")
     b = np.asarray(F1.theta_g()).reshape(-1, 4)
     q = np.array([0.2, 0.5, 0.7])
     H = mass_regressor_from_Yg(F1.Yg(q), b[:, 1:] / b[:, :1])

@@ -15,10 +15,6 @@ from runtime.controllers.sync_finger import PDFC, TTC, SyncFinger, predicted_syn
 from runtime.controllers.trajectories import finger_reference, rest_to_rest
 from runtime.sim.api import Measurement, Reference
 
-NEEDS_REGRESSORS = pytest.mark.skipif(
-    not all(hasattr(ARM, k) for k in ("Yd_base", "Yk", "jacobian_dot", "THETA_BASE_NAMES")),
-    reason="generated/seed003_planar_arm lacks Yd_base/Yk/jacobian_dot: rebuild generated/ (modelgen build)")
-
 GAINS = dict(beta=0.8, lam=30.0, K_p=0.02, K_d=4e-5, U_ms=0.01, gamma=200.0, period=1e-3)
 Q = np.array([0.3, 0.1, 0.2])
 QD = np.array([0.5, -0.4, 0.1])
@@ -182,7 +178,6 @@ def astc_by_hand(P, th_k, th_d, g, q, qd, X, xdot, ref, beta, K_eps, L_k):
     return np.array(taus), np.array(th_k_new), np.array(th_d_new)
 
 
-@NEEDS_REGRESSORS
 def test_astc_ajtc_ajsc_one_step_by_hand():
     from runtime.controllers.astc import AJSC, AJTC
     ASTC, P, th_k0, th_d0, g, q, qd, X, xdot, ref = _astc_setup()
@@ -205,7 +200,6 @@ def test_astc_ajtc_ajsc_one_step_by_hand():
     np.testing.assert_array_equal(cs.theta_k, th_k0)
 
 
-@NEEDS_REGRESSORS
 def test_astc_projection_and_no_nan():
     ASTC, P, th_k0, th_d0, g, q, qd, X, xdot, ref = _astc_setup()
     c = ASTC(p=P, theta_k0=th_k0, theta_d0=th_d0, **dict(g, L_k=1e6, k_bounds=(0.2, 0.45)))
@@ -219,7 +213,6 @@ def test_astc_projection_and_no_nan():
         assert np.all(c.theta_k >= 0.2) and np.all(c.theta_k <= 0.45)
 
 
-@NEEDS_REGRESSORS
 @pytest.mark.parametrize("kw", [{"Lam": 0}, {"beta": -1}, {"K_v": 0}, {"K_p": -2}, {"K_eps": 0}, {"L_k": 0}, {"L_d": -1},
                                 {"k_bounds": (0.5, 0.1)}])
 def test_astc_bad_gains_rejected(kw):

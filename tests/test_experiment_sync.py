@@ -8,7 +8,6 @@ import json
 import numpy as np
 import pytest
 
-from generated import seed003_planar_arm as ARM
 from modelgen.experiments import MODULES, run_experiment
 
 
@@ -20,8 +19,6 @@ def finger(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def arms(tmp_path_factory):
-    if not all(hasattr(ARM, k) for k in ("Yd_base", "Yk", "jacobian_dot")):
-        pytest.skip("generated/seed003_planar_arm lacks Yd_base/Yk/jacobian_dot: rebuild generated/ (modelgen build)")
     out = tmp_path_factory.mktemp("astc_arms")
     return run_experiment("astc-arms", out, progress=lambda m: None), out
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from generated import seed000_finger, seed003_planar_arm as arm
-from modelgen.crosscheck.verify import TOLERANCE, verify_package
+from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.spec.load import load_spec
 from modelgen.spec.urdf import example_robot_data_dir
 
@@ -118,8 +118,7 @@ def test_example_robot_data_chain(rel, build_spec):
     assert depth >= 2
     pkg, spec_path = build_spec(f"name: chain\nurdf: example-robot-data://{rel}\nbase: {base}\ntip: {tip}\n")
     errors = verify_package(pkg, load_spec(spec_path), n_states=3)
-    bad = {k: v for k, v in errors.items() if not v <= TOLERANCE}
-    assert not bad, bad
+    assert errors and not failures(errors), failures(errors)
 
 
 def test_urdf_chain_with_a_base_below_the_root(build_spec):
@@ -129,4 +128,4 @@ def test_urdf_chain_with_a_base_below_the_root(build_spec):
     pkg, spec_path = build_spec(text)
     assert pkg.NQ == 4 and pkg.JOINT_NAMES[0] == "panda_joint4"
     errors = verify_package(pkg, load_spec(spec_path), n_states=3)
-    assert max(errors.values()) <= TOLERANCE, errors
+    assert errors and not failures(errors), errors

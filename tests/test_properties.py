@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 
 from chains import random_chain_spec
 from modelgen.crosscheck.pinocchio_model import reference_model
-from modelgen.crosscheck.verify import TOLERANCE, verify_package
+from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.spec.load import load_spec
 
 SETTINGS = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -22,8 +22,7 @@ def test_random_chain_matches_pinocchio(build_spec, chain):
     text, _ = chain
     pkg, path = build_spec(text)
     errors = verify_package(pkg, load_spec(path), n_states=4, seed=1)
-    bad = {k: v for k, v in errors.items() if not v <= TOLERANCE}
-    assert not bad, bad
+    assert errors and not failures(errors), failures(errors)
 
 
 def _mdot_chain_rule(spec, q, qd):

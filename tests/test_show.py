@@ -125,18 +125,12 @@ def test_base_parameters_from_regressor_manifest(capsys, tmp_path):
     """The regressors family's manifest entry, as a table; the planar arm's grouped Izz of link 1
     is the textbook j1 + (m1 + m2) r1²: compare that entry symbolically."""
     from modelgen.build import build
-    build([ARM], tmp_path, verify=False, log=lambda m: None, **({"compile_c": False} if _has_compile_c() else {}))
+    build([ARM], tmp_path, verify=False, log=lambda m: None, compile_c=False)
     text = run_show(capsys, ARM, "--generated", tmp_path)
     row = re.search(r"^\| `q1_link.Izz` \| `([^`]+)` \|", text, re.M)
     assert row, text
     j1, m1, m2, r1 = sp.symbols("j1 m1 m2 r1")
     assert sp.simplify(sp.sympify(row.group(1)) - (j1 + (m1 + m2) * r1**2)) == 0
-
-
-def _has_compile_c() -> bool:
-    import inspect
-    from modelgen.build import build
-    return "compile_c" in inspect.signature(build).parameters
 
 
 def test_unknown_format_and_missing_spec(capsys):

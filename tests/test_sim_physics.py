@@ -4,6 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from conftest import ROOT, params
 from generated import panda, seed000_finger, seed004_tendon_finger
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.spec.load import load_spec
@@ -12,7 +13,7 @@ from runtime.sim.simulator import Simulator
 
 
 def _ref(name):
-    return reference_model(load_spec(f"specs/{name}.yaml"))
+    return reference_model(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml"))
 
 
 @pytest.mark.parametrize("backend", ["numpy", "c"])
@@ -87,11 +88,10 @@ def test_generated_energies_equal_pinocchio_along_a_run(model):
 
 
 def _tendon_rigid(load, static):
-    p = seed004_tendon_finger.P0.copy()
-    p[list(seed004_tendon_finger.PARAM_NAMES).index("g")] = 0.0
-    params = np.array([[0.0, 0.015, static], [1e-4, 2e-3, 3e-3], [1e-4, 2e-3, 3e-3]])
+    p = params(seed004_tendon_finger, g=0.0)
+    fric = np.array([[0.0, 0.015, static], [1e-4, 2e-3, 3e-3], [1e-4, 2e-3, 3e-3]])
     return RigidPlant(seed004_tendon_finger, space="reduced", p=p, tau_ext=[load, 0, 0],
-                      friction={"maps": np.eye(3), "params": params})
+                      friction={"maps": np.eye(3), "params": fric})
 
 
 def test_static_friction_holds_below_and_breaks_away_above():

@@ -11,6 +11,7 @@ sample is logged).
 import numpy as np
 import pytest
 
+from conftest import params
 from generated import seed004_tendon_finger as tf
 from runtime.sim import JointPositionLoop, Simulator, TendonPlant
 
@@ -19,9 +20,7 @@ RES = np.deg2rad(0.2)  # the loop's joint sensor resolution (default)
 
 
 def _p():
-    p = tf.P0.copy()
-    p[list(tf.PARAM_NAMES).index("g")] = 0.0
-    return p
+    return params(tf, g=0.0)
 
 
 class _Command:

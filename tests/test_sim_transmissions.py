@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from conftest import params
 from generated import seed001_elastic_finger as ef, seed004_tendon_finger as tf
 from runtime.sim.contact import Contact
 from runtime.sim.plants import RigidPlant
@@ -12,9 +13,7 @@ from runtime.sim.transmissions import ElasticPlant
 
 
 def _p_no_damping():
-    p = ef.P0.copy()
-    p[list(ef.PARAM_NAMES).index("Bm")] = 0.0
-    return p
+    return params(ef, Bm=0.0)
 
 
 def test_elastic_clamped_link_sensor_reads_spring_torque():
@@ -67,8 +66,7 @@ def test_elastic_two_mass_rings_at_linearized_frequency():
 def test_tendon_backlash_no_torque_while_reversing():
     """Link clamped; the actuator is pushed until the tendon is taut, then reversed: over the
     dead band (width b) the joint sees no torque at all."""
-    p = tf.P0.copy()
-    p[list(tf.PARAM_NAMES).index("g")] = 0.0
+    p = params(tf, g=0.0)
     b = tf.tendon_params(p)[0, 1]
     plant = TendonPlant(tf, p=p, friction=None, clamp_link=True)
 
@@ -100,8 +98,7 @@ def test_tendon_backlash_no_torque_while_reversing():
 def test_stiff_contact_settles(integrator, dt):
     """Tip pushed into a 27 kN/m surface with a constant force: settles at F = Jᵀ⁺-consistent
     static force, no blow-up."""
-    p = tf.P0.copy()
-    p[list(tf.PARAM_NAMES).index("g")] = 0.0
+    p = params(tf, g=0.0)
     q0 = np.array([0.0, 0.5, 0.5])
     tip = tf.fk_reduced(q0, p)[:3, 3]
     normal = np.array([1.0, 0.0, 0.0])
@@ -118,8 +115,7 @@ def test_stiff_contact_settles(integrator, dt):
 
 
 def test_contact_sticks_inside_cone_and_slides_outside():
-    p = tf.P0.copy()
-    p[list(tf.PARAM_NAMES).index("g")] = 0.0
+    p = params(tf, g=0.0)
     q0 = np.array([0.0, 0.5, 0.5])
     tip = tf.fk_reduced(q0, p)[:3, 3]
     J = tf.jacobian_reduced(q0, p)[:3]

@@ -4627,7 +4627,7 @@ void finger_edu_theta_d(const double *p, double *out)
     out[27] = w2;
     w2 = (-3.73907e-05);
     out[28] = w2;
-    w2 = 3.293366666667e-06;
+    w2 = 3.293366666666984e-06;
     out[29] = w2;
 }
 

@@ -29,12 +29,10 @@ def kinetic_energy(M: ca.SX, qd: ca.SX) -> ca.SX:
 def potential_energy(tree: Tree, sym: Symbols, world: list) -> ca.SX:
     """−Σ m gᵀ (p_i + R_i c_i) [J] over the links below a moving joint."""
     g = sx3([sym.value(v) for v in tree.spec.gravity])
-    moving = [False] * len(tree.bodies)
-    for b in tree.bodies[1:]:
-        moving[b.index] = moving[b.parent] or b.coordinate is not None
+    sup = tree.supports()
     total = ca.SX(0)
     for b, inertia in zip(tree.bodies, link_inertias(tree, sym)):
-        if inertia is None or not moving[b.index]:
+        if inertia is None or sup[b.index] == 0:
             continue
         m, h, _ = inertia
         rot, p = world[b.index]

@@ -32,7 +32,7 @@ from __future__ import annotations
 import casadi as ca
 
 from modelgen.algorithms.inertia import armatures, link_inertias
-from modelgen.algorithms.spatial import add_inertia, compose, cross, sx3, transform_inertia
+from modelgen.algorithms.spatial import compose, cross, moved_inertia, sx3
 from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
@@ -92,21 +92,16 @@ def supports(tree: Tree, local: list) -> tuple[list[int], list]:
     base) and its placement in the support's parent-side frame: X_ps for moving bodies (p the
     parent's support), the constant X_sb for fixed ones. Fixed links are merged into their
     support as Pinocchio merges them."""
-    sup, place = [0], [local[0]]
+    place = [local[0]]
     for b in tree.bodies[1:]:
-        ps = sup[b.parent]
         inner = tree.bodies[b.parent].coordinate is None and b.parent != 0
-        x = compose(place[b.parent], local[b.index]) if inner else local[b.index]
-        sup.append(b.index if b.coordinate is not None else ps)
-        place.append(x)
-    return sup, place
+        place.append(compose(place[b.parent], local[b.index]) if inner else local[b.index])
+    return tree.supports(), place
 
 
 def regressor_bodies(tree: Tree) -> list[int]:
     """Moving bodies that carry θ^d columns: their link or a link fixed to it has an inertia."""
-    sup = [0]
-    for b in tree.bodies[1:]:
-        sup.append(b.index if b.coordinate is not None else sup[b.parent])
+    sup = tree.supports()
     massive = {sup[b.index] for b in tree.bodies[1:] if tree.spec.links.get(b.name) is not None}
     return [b.index for b in tree.bodies[1:] if b.coordinate is not None and b.index in massive]
 
@@ -156,9 +151,11 @@ def inertial_parameters(tree: Tree, sym: Symbols, local: list,
     for b in tree.bodies[1:]:
         if inertias[b.index] is None or sup[b.index] == 0:
             continue
-        own = inertias[b.index] if b.coordinate is not None else transform_inertia(place[b.index], inertias[b.index])
         s = sup[b.index]
-        merged[s] = own if s not in merged else add_inertia(merged[s], own)
+        if b.coordinate is not None:
+            merged[s] = inertias[b.index]
+        else:  # a link fixed to its moving support s: moved into s's frame and added
+            merged[s] = moved_inertia(place[b.index], inertias[b.index], onto=merged.get(s))
     values, names = [], []
     for i in regressor_bodies(tree):
         m, h, io = merged[i]

@@ -87,18 +87,6 @@ def origin_inertia(mass, com: ca.SX, inertia_com: ca.SX) -> tuple:
     return mass, h, io
 
 
-def transform_inertia(placement, body: tuple) -> tuple:
-    """Express (m, h, I_o) of a child in its parent frame through placement (R, p):
-    h' = R h + m p;  I' = R I Rᵀ + m(pᵀp 1 − p pᵀ) + 2(pᵀRh) 1 − p (Rh)ᵀ − (Rh) pᵀ."""
-    rot, p = placement
-    m, h, io = body
-    rh = ca.mtimes(rot, h)
-    eye = ca.SX.eye(3)
-    i_new = (ca.mtimes(ca.mtimes(rot, io), rot.T) + m * (ca.mtimes(p.T, p) * eye - ca.mtimes(p, p.T))
-             + 2 * ca.mtimes(p.T, rh) * eye - ca.mtimes(p, rh.T) - ca.mtimes(rh, p.T))
-    return m, rh + m * p, i_new
-
-
 def moved_inertia(placement, body: tuple, onto: tuple | None = None) -> tuple:
     """Express (m, h, I_o) of a child in its parent frame through placement (R, p), plus ``onto``
     (a body already in the parent frame, e.g. the parent link itself), if given:
@@ -136,7 +124,3 @@ def sum_constants_first(terms: list) -> ca.SX:
     rest = [t for t in terms if not t.is_constant()]
     ordered = ([sum(const[1:], const[0])] if const else []) + rest
     return sum(ordered[1:], ordered[0])
-
-
-def add_inertia(a: tuple, b: tuple) -> tuple:
-    return a[0] + b[0], a[1] + b[1], a[2] + b[2]

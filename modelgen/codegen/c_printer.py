@@ -196,13 +196,10 @@ def _define(value) -> str:
 
 
 def source_text(prefix: str, routines: list[Routine], title: str, version: str, source: str, sha: str) -> str:
-    parts = [_banner(prefix, title, version, source, sha), f'#include "{prefix}.h"\n\n#include <math.h>\n']
-    if any(("sin", *ai) in trig and ("cos", *ai) in trig for trig in map(_input_trig, routines)
-           for _, *ai in trig):
-        parts.append(c_trig.helper_source(prefix))
-    for r in routines:
-        parts.append(print_function(prefix, r))
-    return "\n".join(parts)
+    bodies = [print_function(prefix, r) for r in routines]
+    helper = [c_trig.helper_source(prefix)] if any(f"{c_trig.helper_name(prefix)}(" in b for b in bodies) else []
+    return "\n".join([_banner(prefix, title, version, source, sha), f'#include "{prefix}.h"\n\n#include <math.h>\n',
+                      *helper, *bodies])
 
 
 @register("c")

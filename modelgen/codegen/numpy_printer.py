@@ -7,6 +7,8 @@ broadcast over the leading dimensions ``lead``. Both return row-major NumPy arra
 
 from __future__ import annotations
 
+import math
+
 from modelgen.codegen import register
 from modelgen.ir import Routine
 
@@ -42,7 +44,13 @@ def _sign(x):
 
 
 def _fmt(value: float) -> str:
-    text = repr(float(value))
+    """A Python float literal that parses back to exactly ``value`` (nan and ±inf through _m)."""
+    value = float(value)
+    if math.isnan(value):
+        return "_m.nan"
+    if math.isinf(value):
+        return "_m.inf" if value > 0 else "(-_m.inf)"
+    text = repr(value)
     return f"({text})" if text.startswith("-") else text
 
 

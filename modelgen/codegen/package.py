@@ -66,7 +66,7 @@ def _init_text(model: DerivedModel, version: str, source: str) -> str:
     lines += [f"NAME = {spec.name!r}", f"SPEC_SHA256 = {spec.sha256!r}", f"NQ = {tree.nq}",
               f"JOINT_NAMES = {tuple(tree.joint_names)!r}", f"PARAM_NAMES = {tuple(params)!r}",
               f"NP = {len(params)}", f"P0 = _np.array({[float(v) for v in spec.parameters.values()]!r})",
-              f"P0.flags.writeable = False",
+              "P0.flags.writeable = False",
               "PARAMETER_SETS = {" + ", ".join(f"{k!r}: _np.array({[float(x) for x in v.values()]!r})"
                                              for k, v in spec.parameter_sets.items()) + "}", f"FRAMES = {tuple(sorted(model.frame_kernels))!r}",
               f"GRAVITY_DEFAULT = {tuple(_eval(v, spec) for v in spec.gravity)!r}"]

@@ -84,9 +84,7 @@ def _from_spec(spec: RobotSpec, env) -> Reference:
     _add_named_frames(model, spec, env, lambda link: support[link])
     for name, a in arm.items():
         model.armature[model.joints[model.getJointId(name)].idx_v] = a
-    names = [j.name for j in spec.moving_joints]
-    perm = np.array([model.joints[model.getJointId(n)].idx_v for n in names], dtype=int)
-    return Reference(model, perm, pin.SE3.Identity())
+    return Reference(model, _velocity_order(model, spec), pin.SE3.Identity())
 
 
 def _add_named_frames(model, spec, env, support_of):
@@ -107,9 +105,7 @@ def _from_urdf(spec: RobotSpec, env) -> Reference:
     model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
     data = model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
-    base_id = model.getFrameId(spec.base, pin.FrameType.BODY) if model.existFrame(spec.base, pin.FrameType.BODY) \
-        else model.getFrameId(spec.base)
-    X_root_base = data.oMf[base_id].copy()
+    X_root_base = data.oMf[_frame_index(model, spec.base)].copy()
     g_base = np.array([_val(g, env) for g in spec.gravity])
     model.gravity.linear = X_root_base.rotation @ g_base
 
@@ -117,13 +113,20 @@ def _from_urdf(spec: RobotSpec, env) -> Reference:
         fr = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
         return fr.parentJoint, fr.placement
     _add_named_frames(model, spec, env, support_of)
-    names = [j.name for j in spec.moving_joints]
-    perm = np.array([model.joints[model.getJointId(n)].idx_v for n in names], dtype=int)
-    return Reference(model, perm, X_root_base)
+    return Reference(model, _velocity_order(model, spec), X_root_base)
 
 
 def frame_id(ref: Reference, name: str) -> int:
-    m = ref.model
-    if m.existFrame(name, pin.FrameType.BODY):
-        return m.getFrameId(name, pin.FrameType.BODY)
-    return m.getFrameId(name)
+    return _frame_index(ref.model, name)
+
+
+def _frame_index(model, name: str) -> int:
+    """Index of frame ``name``, the BODY frame where a link and another frame share the name."""
+    if model.existFrame(name, pin.FrameType.BODY):
+        return model.getFrameId(name, pin.FrameType.BODY)
+    return model.getFrameId(name)
+
+
+def _velocity_order(model, spec: RobotSpec) -> np.ndarray:
+    """perm[i] = Pinocchio's velocity index of our i-th moving joint."""
+    return np.array([model.joints[model.getJointId(j.name)].idx_v for j in spec.moving_joints], dtype=int)

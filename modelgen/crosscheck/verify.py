@@ -27,9 +27,7 @@ def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
     qp, vp, ap = ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)
     P = ref.perm
     nv = m.nv  # Eigen → NumPy drops unit dimensions: reshape everything explicitly
-    M = np.array(pin.crba(m, d, qp)).reshape(nv, nv)
-    M = np.triu(M) + np.triu(M, 1).T
-    out = {"M": M[np.ix_(P, P)],
+    out = {"M": _crba(ref, d, qp),
            "C": np.array(pin.computeCoriolisMatrix(m, d, qp, vp)).reshape(nv, nv)[np.ix_(P, P)],
            "G": np.array(pin.computeGeneralizedGravity(m, d, qp)).reshape(nv)[P],
            "tau": np.array(pin.rnea(m, d, qp, vp, ap)).reshape(nv)[P]}
@@ -41,8 +39,20 @@ def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
         fid = frame_id(ref, f)
         out[f"fk:{f}"] = (Xinv * d.oMf[fid]).homogeneous
         J = np.array(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, nv)[:, P]
-        out[f"jacobian:{f}"] = np.vstack([R @ J[:3], R @ J[3:]])
+        out[f"jacobian:{f}"] = _rotate_rows(R, J)
     return out
+
+
+def _crba(ref: Reference, d, qp) -> np.ndarray:
+    """Pinocchio's M (crba fills the upper triangle), symmetrized, in our joint order."""
+    nv = ref.model.nv
+    M = np.array(pin.crba(ref.model, d, qp)).reshape(nv, nv)
+    return (np.triu(M) + np.triu(M, 1).T)[np.ix_(ref.perm, ref.perm)]
+
+
+def _rotate_rows(R: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """[linear; angular] rows of a 6×n Jacobian turned into the spec's base axes."""
+    return np.vstack([R @ J[:3], R @ J[3:]])
 
 
 def reference_extras(ref: Reference, q, qd, frames) -> dict:
@@ -53,8 +63,7 @@ def reference_extras(ref: Reference, q, qd, frames) -> dict:
     qp, vp = ref.q_pin(q), ref.v_pin(qd)
     P, R = ref.perm, ref.X_root_base.rotation.T
     nv = m.nv
-    M = np.array(pin.crba(m, d, qp)).reshape(nv, nv)
-    out = {"M": (np.triu(M) + np.triu(M, 1).T)[np.ix_(P, P)],
+    out = {"M": _crba(ref, d, qp),
            "nle": np.array(pin.nonLinearEffects(m, d, qp, vp)).reshape(nv)[P],
            "kinetic": pin.computeKineticEnergy(m, d, qp, vp) + 0.5 * np.sum(m.armature[P] * qd ** 2),
            "potential": pin.computePotentialEnergy(m, d, qp) - _potential_offset(ref)}
@@ -64,7 +73,7 @@ def reference_extras(ref: Reference, q, qd, frames) -> dict:
     for f in frames:
         fid = frame_id(ref, f)
         dJ = np.array(pin.getFrameJacobianTimeVariation(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, nv)[:, P]
-        out[f"jacobian_dot:{f}"] = np.vstack([R @ dJ[:3], R @ dJ[3:]])
+        out[f"jacobian_dot:{f}"] = _rotate_rows(R, dJ)
         a = pin.getFrameClassicalAcceleration(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         out[f"jacobian_dot_qd:{f}"] = np.concatenate([R @ a.linear, R @ a.angular])
         out[f"jacobian_scale:{f}"] = np.max(np.abs(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)),

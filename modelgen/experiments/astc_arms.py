@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from generated import seed003_planar_arm as ARM
+from modelgen.experiments.report import pyplot, save_figure
 from runtime.controllers.astc import AJSC, AJTC, ASTC
 from runtime.controllers.trajectories import circle, exponential_approach
 from runtime.sim.api import Reference
@@ -114,7 +115,7 @@ def simulate(kind, P, bases, refs, t_end, gains=GAINS, transient=TRANSIENT):
     X = np.asarray(MODEL.fk(q, P[None, :, :]))[..., :2, 3] + bases
     R = np.array([ref(t).pos for t in log.t])
     dx = X - R
-    eps = np.linalg.norm(dx - np.roll(dx, -1, axis=1), axis=2)        # |ε_i| (N, k)
+    eps = np.linalg.norm(ASTC.sync_errors(dx), axis=2)               # |ε_i| (N, k)
     pos = np.linalg.norm(dx, axis=2)
     tr, last = log.t <= transient, log.t >= log.t[-1] - 1.0
     th_k = np.array(ctrl.theta_k)
@@ -135,7 +136,6 @@ def _table(met):
 
 def run(out: Path, progress=print) -> dict:
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     notes = []
     # task 1: four arms
     P4 = np.tile(np.asarray(MODEL.P0, dtype=float), (4, 1))
@@ -271,9 +271,7 @@ def _ablation_note(ab: dict) -> str:
 
 
 def _plots(out: Path, series: dict, name: str, xy: bool = False) -> list:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     rows = 5 if xy else 4
     fig, ax = plt.subplots(rows, 3, figsize=(12, 2.4 * rows), sharex="row" if xy else "col")
     for j, (kind, s) in enumerate(series.items()):
@@ -290,7 +288,6 @@ def _plots(out: Path, series: dict, name: str, xy: bool = False) -> list:
             ax[4, j].set_aspect("equal", adjustable="datalim")
     for r, lab in enumerate(["|ε_i| [m]", "|Δx_i| [m]", "τ [N·m]", "θ̂^k [m]"] + (["x, y [m]"] if xy else [])):
         ax[r, 0].set_ylabel(lab)
-    fig.tight_layout()
-    fig.savefig(out / name, dpi=80)
-    plt.close(fig)
-    return [name]
+    figs: list = []
+    save_figure(fig, out, name, figs, dpi=80)
+    return figs

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from modelgen.experiments.report import pyplot, save_figure
+
 NAME = "impedance-finger"
 
 DT, TC = 5e-4, 1e-3
@@ -189,6 +191,7 @@ def gravity(f, progress):
     from runtime.controllers.gravity_id import (identify_masses, mass_regressor, mass_regressor_from_Yg,
                                                 quasi_static_link)
     from runtime.controllers.impedance import JointImpedance
+    from runtime.controllers.trajectories import rest_to_rest
     from runtime.sim.api import Reference
     rng = np.random.default_rng(1)
     poses = np.column_stack([rng.uniform(-0.4, 0.4, 10), rng.uniform(-0.3, 1.0, 10), rng.uniform(0.0, 1.3, 10)])
@@ -201,9 +204,7 @@ def gravity(f, progress):
     def ref(t):
         k = min(int(t / seg), len(targets) - 1)
         a = targets[k - 1] if k else targets[0]
-        s = min((t - k * seg) / 0.2, 1.0)
-        s = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
-        return Reference(a + (targets[k] - a) * s, np.zeros(3), np.zeros(3))
+        return Reference(rest_to_rest(t - k * seg, 0.2, a, targets[k])[0], np.zeros(3), np.zeros(3))
 
     c = JointImpedance(model=f, K_d=3.0, D_d=0.02)
     log = _run(f, c, ref, seg * len(targets), poses[0] + delta)
@@ -242,9 +243,7 @@ def gravity(f, progress):
 
 
 def _figures(out: Path, logs, hist, cart, f):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     figs = []
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for name in ("without_friction_comp", "with_friction_comp"):
@@ -252,8 +251,7 @@ def _figures(out: Path, logs, hist, cart, f):
         qd = np.array([_pitch_reference(t).pos for t in log.t])
         ax.plot(log.t, np.degrees(log.x[:, 1] - qd[:, 1]), label=name.replace("_", " "))
     ax.set_xlabel("t [s]"), ax.set_ylabel("pitch error [deg]"), ax.legend(), ax.grid(alpha=0.3)
-    fig.tight_layout(), fig.savefig(out / "impedance_tracking.png", dpi=110), plt.close(fig)
-    figs.append("impedance_tracking.png")
+    save_figure(fig, out, "impedance_tracking.png", figs)
     P = np.asarray(f.motor_friction_params())
     t = np.arange(len(hist)) * TC
     fig, axs = plt.subplots(1, 2, figsize=(8, 3.2))
@@ -265,15 +263,13 @@ def _figures(out: Path, logs, hist, cart, f):
     axs[0].set_ylabel("b [N·m·s/rad]"), axs[1].set_ylabel("c [N·m]")
     for a in axs:
         a.set_xlabel("t [s]"), a.legend(), a.grid(alpha=0.3)
-    fig.tight_layout(), fig.savefig(out / "impedance_ekf.png", dpi=110), plt.close(fig)
-    figs.append("impedance_ekf.png")
+    save_figure(fig, out, "impedance_ekf.png", figs)
     log, xd, fm, xt, F, m = cart
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ax.plot(1e3 * (xd - fm)[m, 0], F[m], ".", ms=2, label="vs x_d − f(θ) (motor side)")
     ax.plot(1e3 * (xd - xt)[m, 0], F[m], ".", ms=2, label="vs x_d − x_tip (real tip)")
     ax.set_xlabel("displacement [mm]"), ax.set_ylabel("F [N]"), ax.legend(), ax.grid(alpha=0.3)
-    fig.tight_layout(), fig.savefig(out / "impedance_contact.png", dpi=110), plt.close(fig)
-    figs.append("impedance_contact.png")
+    save_figure(fig, out, "impedance_contact.png", figs)
     return figs
 
 

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from modelgen.experiments.report import pyplot, save_figure
+
 NAME = "max-torque-force"
 
 TS, DT = 0.01, 1e-3
@@ -44,6 +46,7 @@ LOOP = dict(kp_pos=30.0, kp_vel=2e-3, ki_vel=1.0, dz_pos=0.005)
 PLANT = dict(actuator_damping=1e-2)
 INTEGRATOR = "semi_implicit"
 T_RUN = 6.5
+F_STEP = 1.02  # N, the step and square-wave low level of force_setpoint
 
 
 def _model():
@@ -56,9 +59,9 @@ def _model():
 def force_setpoint(t: float) -> float:
     """F_d(t) [N]: step 1.02, square 1.8/1.02, sinusoid 1.06–1.85 at 0.5 Hz."""
     if t < 1.5:
-        return 1.02
+        return F_STEP
     if t < 3.5:
-        return 1.8 if t < 2.5 else 1.02
+        return 1.8 if t < 2.5 else F_STEP
     return 1.455 - 0.395 * np.cos(2 * np.pi * 0.5 * (t - 3.5))
 
 
@@ -135,18 +138,23 @@ def convergence() -> list:
             t, F, Fd, _ = force_run("MAX_TORQUE", OBJECTS[obj], duration=1.5, dt=dt)
             hold = t > 1.0
             rows.append({"case": f"MAX_TORQUE 1.02 N step, {obj}", "integrator": INTEGRATOR, "dt_s": dt,
-                         "F_mean_N": float(F[hold].mean()), "overshoot_N": float(max(0.0, F.max() - 1.02))})
+                         "F_mean_N": float(F[hold].mean()), "overshoot_N": float(max(0.0, F.max() - F_STEP))})
     return rows
+
+
+def _ss_err(t, F, Fd) -> float:
+    """Mean |F − F_d| [N] after 1 s of the 1.5 s step runs."""
+    return float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0])))
 
 
 def metrics(t, F, Fd) -> dict:
     hold = (t > 1.0) & (t < 1.5)
     step = t < 1.5
-    reach = np.nonzero(F[step] >= 0.9 * 1.02)[0]
+    reach = np.nonzero(F[step] >= 0.9 * F_STEP)[0]
     sq = ((t > 1.8) & (t < 2.5)) | ((t > 2.8) & (t < 3.5))
     sine = t > 4.0
     return {"ss_err_N": float(np.mean(np.abs(F[hold] - Fd[hold]))),
-            "overshoot_N": float(max(0.0, np.max(F[step] - 1.02))),
+            "overshoot_N": float(max(0.0, np.max(F[step] - F_STEP))),
             "rise_s": float(t[step][reach[0]]) if len(reach) else float("nan"),
             "max_drop_N": float(max(0.0, np.max(Fd[sq] - F[sq]))),
             "sine_rms_N": float(np.sqrt(np.mean((F[sine] - Fd[sine]) ** 2)))}
@@ -206,15 +214,15 @@ def run(out: Path, progress=print) -> dict:
             progress(f"  {method} {obj}: {methods[method][obj]}")
     units = {}
     t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5, k_f=0.004, min_offset=0.0)
-    units["kf_0.004_SI"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+    units["kf_0.004_SI"] = {"ss_err_N": _ss_err(t, F, Fd),
                             "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
     t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5)
-    units["kf_4_SI_(0.004_mm)"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+    units["kf_4_SI_(0.004_mm)"] = {"ss_err_N": _ss_err(t, F, Fd),
                                    "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
     t, F, Fd, _ = force_run("MAX_TORQUE", 10e3, duration=1.5, k_p=10.0, k_i=30.0)
-    units["paper_kp10_ki30_literal"] = {"ss_err_N": float(np.mean(np.abs(F[t > 1.0] - Fd[t > 1.0]))),
+    units["paper_kp10_ki30_literal"] = {"ss_err_N": _ss_err(t, F, Fd),
                                         "max_joint_offset_rad": float("nan"),
-                                        "overshoot_N": float(max(0.0, F.max() - 1.02))}
+                                        "overshoot_N": float(max(0.0, F.max() - F_STEP))}
     progress(f"  units: {units}")
     conv = convergence()
     progress(f"  convergence: {conv}")
@@ -301,9 +309,7 @@ def run(out: Path, progress=print) -> dict:
 
 
 def _figures(out, traces, alpha, rot_trace):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     figs = []
     fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for ax, obj in zip(axs, OBJECTS):
@@ -313,21 +319,18 @@ def _figures(out, traces, alpha, rot_trace):
         ax.plot(t, Fd, "k--", lw=0.8, label="F_d")
         ax.set_ylabel(f"F [N] ({obj})"), ax.grid(alpha=0.3)
     axs[0].legend(), axs[-1].set_xlabel("t [s]")
-    fig.tight_layout(), fig.savefig(out / "max_torque_force.png", dpi=110), plt.close(fig)
-    figs.append("max_torque_force.png")
+    save_figure(fig, out, "max_torque_force.png", figs)
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for fr, mk in ((False, "o"), (True, "s")):
         rows = [r for r in alpha if r["friction"] == fr]
         ax.plot([r["alpha"] for r in rows], [r["limit_cycle_amp_N"] for r in rows], mk + "-",
                 label="friction" if fr else "no friction")
     ax.set_xlabel("α = k_I T_s"), ax.set_ylabel("final oscillation [N]"), ax.legend(), ax.grid(alpha=0.3)
-    fig.tight_layout(), fig.savefig(out / "max_torque_alpha.png", dpi=110), plt.close(fig)
-    figs.append("max_torque_alpha.png")
+    save_figure(fig, out, "max_torque_alpha.png", figs)
     if rot_trace is not None:
         t, psi, psi_d = rot_trace
         fig, ax = plt.subplots(figsize=(5, 3.2))
         ax.plot(t, np.degrees(psi), label="object"), ax.plot(t, np.degrees(psi_d), "k--", label="commanded")
         ax.set_xlabel("t [s]"), ax.set_ylabel("rotation [deg]"), ax.legend(), ax.grid(alpha=0.3)
-        fig.tight_layout(), fig.savefig(out / "max_torque_rotation.png", dpi=110), plt.close(fig)
-        figs.append("max_torque_rotation.png")
+        save_figure(fig, out, "max_torque_rotation.png", figs)
     return figs

@@ -90,3 +90,19 @@ def write_report(name: str, result: dict, out: Path) -> None:
     out = Path(out)
     (out / f"{name}.json").write_text(json.dumps(_clean(result), indent=1) + "\n")
     (out / f"{name}.md").write_text(markdown(name, result))
+
+
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (experiments run headless)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save_figure(fig, out: Path, name: str, figs: list, dpi: int = 110) -> None:
+    """Lay out ``fig``, write it as ``out/name`` (PNG), close it and append ``name`` to ``figs``."""
+    fig.tight_layout()
+    fig.savefig(out / name, dpi=dpi)
+    pyplot().close(fig)
+    figs.append(name)

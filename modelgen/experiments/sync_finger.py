@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from generated import seed000_finger as F
+from modelgen.experiments.report import pyplot, save_figure
 from runtime.controllers.sync_finger import PDFC, TTC, SyncFinger, predicted_sync_ratio
 from runtime.controllers.trajectories import finger_reference
 from runtime.sim.plants import RigidPlant
@@ -156,7 +157,6 @@ def _sweep(ref, ttc, sync, alphas=SWEEP, design=PAPER, **extra):
 
 def run(out: Path, progress=print) -> dict:
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     ref = finger_reference(F.ACTUATION, dwell=0.2, hold=0.3)
     notes, series = [], {}
     # paper protocol
@@ -199,8 +199,8 @@ def run(out: Path, progress=print) -> dict:
     r_max = methods["TTC"]["sync_max_deg"] / methods["SYNC"]["sync_max_deg"]
     r_pred = predicted_sync_ratio(ALPHA, BETA)
     notes += [
-        f"Signs fixed in the printed law: u = θ^d + βp (the printed u = θ^d − βp contradicts the paper's own expansion "
-        f"of r) and +K_p r + K_d ṙ (−K_p r − K_d ṙ is positive feedback for r positive in the error).",
+        "Signs fixed in the printed law: u = θ^d + βp (the printed u = θ^d − βp contradicts the paper's own expansion "
+        "of r) and +K_p r + K_d ṙ (−K_p r − K_d ṙ is positive feedback for r positive in the error).",
         f"Paper protocol TTC/SYNC sync-error ratio: RMS {r_meas:.2f}, max {r_max:.2f}; the mode analysis predicts "
         f"1 + 2αβ/(1 + β) = {r_pred:.2f} (α = {ALPHA}, β = {BETA}); the paper reports 11.6 (RMS) and 7.7 (max), more than "
         f"the bound 1 + 2α = {1 + 2 * ALPHA:.1f} that holds for any β: the printed law alone cannot give the paper's gain.",
@@ -236,7 +236,7 @@ def run(out: Path, progress=print) -> dict:
         ("α sweep at SYNC's fair design: " + ", ".join(
             f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° (ratio {s['measured_ratio']:.2f} vs {s['predicted_ratio']:.2f})"
             for s in fair_sweep) + ". " + _monotone(fair_sweep)) if fair_sweep else "No fair SYNC design.",
-        f"Paper T2 (max, RMS sync) for reference: " + ", ".join(f"{k} {v[0]}°/{v[1]}°" for k, v in PAPER_T2.items())
+        "Paper T2 (max, RMS sync) for reference: " + ", ".join(f"{k} {v[0]}°/{v[1]}°" for k, v in PAPER_T2.items())
         + "; the plant here is a model (spec friction, 16-bit encoders), so absolute values differ.",
     ]
     return {
@@ -300,9 +300,7 @@ def _fair_note(fair, tried) -> str:
 
 
 def _plots(out: Path, series: dict, fair_series: dict, sweep: list) -> list:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     figs = []
     for name, ser in (("sync_finger_paper.png", series), ("sync_finger_fair.png", fair_series)):
         fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
@@ -313,10 +311,7 @@ def _plots(out: Path, series: dict, fair_series: dict, sweep: list) -> list:
         ax[0].legend()
         ax[-1].set_xlabel("t [s]")
         fig.suptitle(name.replace(".png", "").replace("_", " "))
-        fig.tight_layout()
-        fig.savefig(out / name, dpi=90)
-        plt.close(fig)
-        figs.append(name)
+        save_figure(fig, out, name, figs, dpi=90)
     fig, ax = plt.subplots(figsize=(6, 4))
     a = [s["alpha"] for s in sweep]
     ax.plot(a, [s["measured_ratio"] for s in sweep], "o-", label="measured TTC/SYNC (RMS ε)")
@@ -324,7 +319,5 @@ def _plots(out: Path, series: dict, fair_series: dict, sweep: list) -> list:
     ax.set_xlabel("α")
     ax.set_ylabel("sync-error ratio")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "sync_finger_alpha.png", dpi=90)
-    plt.close(fig)
-    return figs + ["sync_finger_alpha.png"]
+    save_figure(fig, out, "sync_finger_alpha.png", figs, dpi=90)
+    return figs

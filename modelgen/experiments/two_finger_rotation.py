@@ -32,6 +32,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
     turned by 180° about the object axis. Each contact is the tangent plane at the contact point
     (10 kN/m, 20 N·s/m, μ = 0.8) turned with the object (point, normal and stick anchor)."""
     from runtime.controllers.max_torque_force import MaxTorqueForce, PseudoStiffnessGrasp
+    from runtime.controllers.trajectories import rest_to_rest
     from runtime.sim.api import Measurement, Reference
     from runtime.sim.contact import Contact
     from runtime.sim.integrators import semi_implicit
@@ -60,8 +61,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
     sub = int(round(TS / dt))
     for k in range(int(round(duration / TS)) + 1):
         t = k * TS
-        s_ = min(t / 2.0, 1.0)
-        psi_d = PSI_END * (10 * s_ ** 3 - 15 * s_ ** 4 + 6 * s_ ** 5)
+        psi_d = float(rest_to_rest(t, 2.0, 0.0, PSI_END)[0])
         for f in fingers:
             X0 = f["c"] + _rz(psi_d) @ (f["side0"] * (R_OBJ - SQUEEZE_M))
             out = f["plant"].outputs(f["x"], f["v"])
@@ -87,12 +87,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
             psi += dpsi
             Rd = _rz(dpsi)
             for f in fingers:  # the object surface turns: contact point, normal and stick anchor
-                ct = f["plant"].contact
-                ct.point = f["c"] + Rd @ (ct.point - f["c"])
-                ct.n = Rd @ ct.n
-                ct.P_t = np.eye(3) - np.outer(ct.n, ct.n)
-                if ct.anchor is not None:
-                    ct.anchor = f["c"] + Rd @ (ct.anchor - f["c"])
+                f["plant"].contact.turn(Rd, f["c"])
     h = np.array(hist)
     res = {"angle_deg": float(np.degrees(psi)), "angle_cmd_deg": float(np.degrees(PSI_END)),
            "max_force_err_N": float(max(ferr)), "rms_force_err_N": float(np.sqrt(np.mean(np.square(ferr)))),

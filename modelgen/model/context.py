@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
+from modelgen.algorithms.friction import friction_torque
 from modelgen.ir import Api, Arg, Routine, lower
 from modelgen.model.coordinates import CoordinateSet
 from modelgen.model.symbols import Symbols
@@ -25,7 +26,7 @@ class DerivationContext:
     frame_kernels: dict[str, str]  # frame name -> identifier stem used in kernel names
     local: list  # link placements in their parents (SX)
     world: list  # link placements in the base frame (SX)
-    full: dict = field(default_factory=dict)  # full-coordinate expressions: M, C, G, tau, friction, ...
+    full: dict = field(default_factory=dict)  # full-coordinate expressions: M, C, G, tau, h, friction, J:<frame>
     routines: list[Routine] = field(default_factory=list)
     progress: object = None
 
@@ -51,6 +52,26 @@ class DerivationContext:
         T = ca.DM(cs.T)
         to = [ca.mtimes(T, x) + ca.DM(cs.c), ca.mtimes(T, xd), ca.mtimes(T, xdd)]
         return ca.substitute([expr], [self.sym.q, self.sym.qd, self.sym.qdd], to)[0]
+
+    def term(self, cs: CoordinateSet, key: str) -> ca.SX:
+        """``full[key]`` in coordinate set ``cs`` (q = T x + c, cached per set and key):
+        Tᵀ X T for the matrices "M" and "C", X T for a Jacobian "J:<frame>", Tᵀ v for the
+        generalized forces "G", "tau", "h" (τ at q̈ = 0) and "friction" (plus the set's own motor
+        friction on ẋ)."""
+        cache = self.__dict__.setdefault("_terms", {})
+        if (cs.kind, key) not in cache:
+            T = ca.DM(cs.T)
+            e = self.through(cs, self.full[key])
+            if key in ("M", "C"):
+                e = ca.mtimes([T.T, e, T])
+            elif key.startswith("J:"):
+                e = ca.mtimes(e, T)
+            else:
+                e = ca.mtimes(T.T, e)
+            if key == "friction" and cs.extra_friction:
+                e = e + friction_torque(list(cs.extra_friction), self.sym, self.coordinate_symbols(cs)[1])
+            cache[(cs.kind, key)] = e
+        return cache[(cs.kind, key)]
 
     def args(self, cs: CoordinateSet, *names: str) -> list[tuple[Arg, ca.SX]]:
         """Routine inputs among q, qd, qdd of ``cs`` (in that naming), then p."""

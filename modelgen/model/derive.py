@@ -10,9 +10,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+import casadi as ca
+
 from modelgen.algorithms.friction import friction_torque
 from modelgen.algorithms.inverse_dynamics import inverse_dynamics
-from modelgen.algorithms.kinematics import link_placements, world_placements
+from modelgen.algorithms.kinematics import frame_jacobian, link_placements, world_placements
 from modelgen.algorithms.lagrangian import coriolis_matrix, gravity_vector
 from modelgen.algorithms.mass_matrix import mass_matrix
 from modelgen.ir import Routine
@@ -54,6 +56,8 @@ def derive(spec: RobotSpec, progress=None) -> DerivedModel:
     ctx.full["C"] = coriolis_matrix(ctx.full["M"], sym.q, sym.qd)
     ctx.full["G"] = gravity_vector(tree, sym, ctx.world, sym.q)
     ctx.full["tau"] = inverse_dynamics(tree, sym, local, sym.qd, sym.qdd)
+    ctx.full["h"] = ca.substitute([ctx.full["tau"]], [sym.qdd], [ca.SX.zeros(tree.nq)])[0]
+    ctx.full.update({f"J:{f}": frame_jacobian(tree, sym, ctx.world, f) for f in tree.frames})
     ctx.full["friction"] = friction_torque([b.joint.friction for b in tree.bodies if b.coordinate is not None],
                                            sym, sym.qd)
     model = DerivedModel(spec, tree, ctx.coordinates, frame_kernels=frames)

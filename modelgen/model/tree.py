@@ -33,6 +33,14 @@ class Tree:
     def nq(self) -> int:
         return len(self.joint_names)
 
+    def supports(self) -> list[int]:
+        """Per body, its support: itself if its joint moves, else the nearest moving ancestor
+        (0, the base, for links fixed to the base)."""
+        sup = [0]
+        for b in self.bodies[1:]:
+            sup.append(b.index if b.coordinate is not None else sup[b.parent])
+        return sup
+
     def ancestors(self, body: int) -> list[int]:
         """Indices of ``body`` and its ancestors, child first (base excluded)."""
         out = []

@@ -54,11 +54,10 @@ def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
         from modelgen.spec.urdf import load_urdf_chain
         base_spec = load_urdf_chain(r, data, path)
         joints, links, base = base_spec.joints, base_spec.links, base_spec.base
-        frames = base_spec.frames + _frames(r, data.get("frames", []))
     else:
         base = r.name(data.get("base", "base"), "base")
         joints, links = _joints(r, data["joints"], base)
-        frames = _frames(r, data.get("frames", []))
+    frames = _frames(r, data.get("frames", []))
     spec = RobotSpec(
         name=name, source=shown, sha256=sha, parameters=r.params, gravity=gravity, base=base,
         links=links, joints=joints, frames=frames,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from typing import Mapping
 
 from modelgen.errors import SpecError, did_you_mean
 from modelgen.spec.expr import Value, parse_expr
@@ -81,7 +80,3 @@ class Reader:
 
 def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else key
-
-
-def default_env(params: Mapping[str, float]) -> dict[str, float]:
-    return dict(params)

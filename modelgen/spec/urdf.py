@@ -27,7 +27,6 @@ class UrdfChain:
     base: str
     joints: tuple[Joint, ...]
     links: dict
-    frames: tuple = ()
 
 
 def example_robot_data_dir() -> Path:

@@ -48,12 +48,11 @@ Choices stated here:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from generated import seed003_planar_arm as _arm
 from runtime.sim.api import Measurement, Reference, check_gain
+from runtime.sim.sensors import VelocityEstimator
 
 
 class ASTC:
@@ -122,7 +121,7 @@ class ASTC:
             raise ValueError(f"theta_k0={self.theta_k0.tolist()}: outside the projection box {k_bounds}")
         self.period = float(check_gain("period", period))
         self.xd_cutoff_hz = float(check_gain("xd_cutoff_hz", xd_cutoff_hz))
-        self._c = 1.0 - math.exp(-2.0 * math.pi * self.xd_cutoff_hz * self.period)
+        self._xd_filter = VelocityEstimator(cutoff=self.xd_cutoff_hz)
         self.reset()
 
     # baselines override these three
@@ -139,8 +138,7 @@ class ASTC:
         self.theta_k = self.theta_k0.copy()
         self.theta_d = self.theta_d0.copy()
         self.eta = np.zeros((self.k, self.m))
-        self._x_prev = None
-        self._xd = np.zeros((self.k, self.m))
+        self._xd_filter.reset()
         self.last = {}
 
     # -- helpers --------------------------------------------------------------------------------
@@ -152,16 +150,13 @@ class ASTC:
 
     @staticmethod
     def sync_errors(dx) -> np.ndarray:
-        """ε (k, m) from Δx (k, m): ε_i = Δx_i − Δx_{i+1} (cyclic, eq. (9))."""
-        return dx - np.roll(dx, -1, axis=0)
+        """ε (..., k, m) from Δx (..., k, m): ε_i = Δx_i − Δx_{i+1} (cyclic over the k robots, eq. (9))."""
+        return dx - np.roll(dx, -1, axis=-2)
 
     def _task_velocity(self, x, y):
         if "xd" in y.extra:
             return np.asarray(y.extra["xd"], dtype=float)[:, : self.m]
-        if self._x_prev is not None:
-            self._xd = self._xd + self._c * ((x - self._x_prev) / self.period - self._xd)
-        self._x_prev = x.copy()
-        return self._xd
+        return self._xd_filter.estimate(x, self.period)
 
     def update(self, t: float, y: Measurement, ref: Reference) -> np.ndarray:
         """Joint torques (k, NQ) [N·m]; advances η, θ̂^k, θ̂^d by one control period."""

@@ -116,7 +116,7 @@ class FrictionEKF:
     def _parts(self, x, u):
         th, v, tau, b, c = (float(e) for e in x)
         eps = self.smoothing
-        s = np.tanh(v / eps)
+        s = self.sign(v)
         alpha = (1 - s * s) / eps
         dalpha = -2 * s * (1 - s * s) / eps ** 2
         beta = self.damping + b + alpha * c

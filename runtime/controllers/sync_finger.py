@@ -65,6 +65,7 @@ import numpy as np
 
 from generated import seed000_finger as _finger
 from runtime.sim.api import Measurement, Reference, check_gain
+from runtime.sim.sensors import VelocityEstimator
 
 _ACCEL = ("observer", "filter", "model")
 
@@ -146,6 +147,7 @@ class SyncFinger(_DriveController):
         self.delay_steps = int(delay_steps)
         self.accel_cutoff_hz = float(check_gain("accel_cutoff_hz", accel_cutoff_hz))
         self._c = 1.0 - math.exp(-2.0 * math.pi * self.accel_cutoff_hz * self.period)
+        self._acc_filter = VelocityEstimator(cutoff=self.accel_cutoff_hz)  # accel="filter": θ̈ of θ̇
         # p = P Δθ, e_u = u − θ = K' Δθ (module docstring)
         S = np.zeros((3, 3))
         S[:2, :2] = [[self.o[0], -self.o[1]], [-self.o[0], self.o[1]]]
@@ -158,7 +160,7 @@ class SyncFinger(_DriveController):
 
     def reset(self) -> None:
         self._qd_prev = None
-        self._acc = np.zeros(3)
+        self._acc_filter.reset()
         self._dist = np.zeros(3)
         self._sent = [np.zeros(3)] * (self.delay_steps + 1)  # commands, newest last
         self.last = {}
@@ -182,15 +184,6 @@ class SyncFinger(_DriveController):
         q, _, _, _, eu, eud = self._errors(y, ref)
         M = np.asarray(self.model.M_drive(q, self.p))
         return 0.5 * eud @ (M + np.diag(self.K_d)) @ eud + 0.5 * eu @ (self.K_p * self.lam * eu)
-
-    def _measured_accel(self, qd):
-        if self._qd_prev is None:
-            raw = np.zeros(3)
-        else:
-            raw = (qd - self._qd_prev) / self.period
-        self._qd_prev = qd.copy()
-        self._acc = self._acc + self._c * (raw - self._acc)
-        return self._acc
 
     def _observe(self, qd, M, h):
         """Update d̂ = LPF(M̂ Δθ̇/T − τ_applied + ĥ), the unmodelled torque (module docstring)."""
@@ -216,7 +209,7 @@ class SyncFinger(_DriveController):
         D = M @ BP + np.diag(self.K_d) @ self.Kq
         h = C @ qd + G
         if self.accel == "filter":
-            a = self._measured_accel(qd)
+            a = self._acc_filter.estimate(qd, self.period)
             tau = b - D @ a
         else:
             if self.accel == "observer":

@@ -97,16 +97,13 @@ def finger_joint_path(yaw_deg: float = 10.0, pitch_deg: float = 50.0, yaw_speed_
 class DriveReference:
     """A joint-space path mapped into drive (motor) space: θ = A q (A = model.ACTUATION).
 
-    Calling it returns the :class:`Reference` in drive space; :meth:`joint` gives the joint one.
+    Calling it returns the :class:`Reference` in drive space; ``path(t)`` gives the joint one.
     """
 
     def __init__(self, path: Waypoints, actuation):
         self.path = path
         self.A = np.asarray(actuation, dtype=float)
         self.t_end = path.t_end
-
-    def joint(self, t: float):
-        return self.path(t)
 
     def __call__(self, t: float) -> Reference:
         q, qd, qdd = self.path(t)

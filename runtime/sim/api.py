@@ -21,7 +21,7 @@ ValueError naming the gain and its value). ``update`` never returns NaN for fini
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -51,9 +51,6 @@ class Reference:
     vel: np.ndarray
     acc: np.ndarray
     extra: dict = field(default_factory=dict)
-
-
-ReferenceFn = Callable[[float], Reference]
 
 
 class Controller(Protocol):

@@ -56,6 +56,16 @@ class Contact:
         self.anchor = None  # (3,) stick point on the surface while in contact
         self.sliding = False
 
+    def turn(self, R, center) -> None:
+        """Move the surface with its object: rotate point, normal and stick anchor by R (3×3)
+        about ``center`` (3,) [m], base frame (an object turning in the grasp)."""
+        R, center = np.asarray(R, dtype=float), np.asarray(center, dtype=float)
+        self.point = center + R @ (self.point - center)
+        self.n = R @ self.n
+        self.P_t = np.eye(3) - np.outer(self.n, self.n)
+        if self.anchor is not None:
+            self.anchor = center + R @ (self.anchor - center)
+
     def force(self, p, pd) -> np.ndarray:
         """Force of the environment on the fingertip, (3,) [N], base axes."""
         delta = (self.point - p) @ self.n

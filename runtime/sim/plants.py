@@ -27,6 +27,7 @@ they load, else NumPy), 'c' or 'numpy'.
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import block_diag
 
 from .backend import _checked_fd, bind_kernels, raw_kernel, select_backend
 from .contact import Contact
@@ -119,34 +120,29 @@ class RigidPlant:
             a = a + self._contact_force(x, v)[0]
         return a
 
-    def rhs(self, x, v, u):
-        """All forces except friction: applied − (C v + G) (n,)."""
-        return self.applied(x, v, u) - self._bias(x, v)
-
     def begin_step(self, x, v, u) -> None:
         """Decide friction stick/slip at the step start. Only when an element may stick are M,
         C v + G and the applied forces evaluated here (the held v̇ is kept for the first
         stage); otherwise every stage is one forward-dynamics call."""
         fr = self.friction
         if fr is not None and fr.start(v):
-            bias, app = self._bias(x, v), self.applied(x, v, u)
-            self._start = (x, v, fr.begin_step(v, lambda: self._M(x, self.p), app - bias), None, bias, app)
+            rhs = self.applied(x, v, u) - self._bias(x, v)
+            self._start = (x, v, fr.begin_step(v, lambda: self._M(x, self.p), rhs))
         else:
-            self._start = (x, v, None, None, None, None)
+            self._start = (x, v, None)
 
     def _at_start(self, x, v):
+        """True when (x, v) are the very arrays begin_step saw (the step-start stage)."""
         s = self._start
         return s is not None and s[0] is x and s[1] is v
 
     def accel(self, x, v, u):
-        s = self._start
-        if s is not None and s[2] is not None and s[0] is x and s[1] is v:
-            return s[2]
+        if self._at_start(x, v) and self._start[2] is not None:  # v̇ held by begin_step
+            return self._start[2]
         fr = self.friction
         if fr is not None and fr.all_held:  # every coordinate stuck: v̇ = 0 exactly
             return np.zeros(self.n)
         a = self.applied(x, v, u)
-        fr = self.friction
         if fr is not None:
             a = a - fr.force(v)
             if fr.any_stuck:
@@ -167,9 +163,7 @@ class RigidPlant:
             KD = self.contact.stiffness_matrices(X[:3, 3])
         if KD is None:
             return self.accel(x, v, u)
-        _, _, _, M, bias, app = self._start
-        if M is None:
-            M, bias, app = self._M(x, self.p), self._bias(x, v), self.applied(x, v, u)
+        M, bias, app = self._M(x, self.p), self._bias(x, v), self.applied(x, v, u)
         K, D = J.T @ KD[0] @ J, J.T @ KD[1] @ J
         r = app - bias - h * (K @ v)
         Mh = M + h * D + h * h * K
@@ -273,12 +267,10 @@ class MultiRigidPlant:
         r = np.reshape(u, (self.k, self.nq)) - self._kern.tau(q, qd, self._zero, self.P)
         return M, r
 
-    def _block(self, M):
-        B = np.zeros((self.n, self.n))
-        for i in range(self.k):
-            s = slice(i * self.nq, (i + 1) * self.nq)
-            B[s, s] = M[i]
-        return B
+    @staticmethod
+    def _block(M):
+        """Block-diagonal (k·NQ, k·NQ) mass matrix from the (k, NQ, NQ) batch."""
+        return block_diag(*M)
 
     def begin_step(self, x, v, u) -> None:
         if self.friction is not None:

@@ -23,7 +23,7 @@ class Encoder:
 
     def __init__(self, *, resolution=0.0, noise_std=0.0):
         if resolution < 0 or noise_std < 0:
-            raise ValueError(f"Encoder resolution={resolution!r}, noise_std={noise_std!r}: must be >= 0")
+            raise ValueError(f"{type(self).__name__} resolution={resolution!r}, noise_std={noise_std!r}: must be >= 0")
         self.resolution, self.noise_std = float(resolution), float(noise_std)
 
     def reset(self, rng) -> None:
@@ -64,22 +64,9 @@ class VelocityEstimator:
         return self.v.copy()
 
 
-class ForceSensor:
+class ForceSensor(Encoder):
     """Force / torque sensor: quantize(F + noise, resolution) (seed 004: ATI Nano 17,
-    resolution 0.02 N)."""
-
-    def __init__(self, *, resolution=0.0, noise_std=0.0):
-        if resolution < 0 or noise_std < 0:
-            raise ValueError(f"ForceSensor resolution={resolution!r}, noise_std={noise_std!r}: must be >= 0")
-        self.resolution, self.noise_std = float(resolution), float(noise_std)
-
-    def reset(self, rng) -> None:
-        self.rng = rng
-
-    def read(self, f):
-        if self.noise_std:
-            f = f + self.rng.normal(0.0, self.noise_std, np.shape(f))
-        return quantize(f, self.resolution)
+    resolution 0.02 N); same as :class:`Encoder` with N (or N·m) for rad."""
 
 
 class Sensors:

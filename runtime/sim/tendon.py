@@ -176,10 +176,7 @@ class TendonPlant(_TwoMass):
         n, tt = self.n, self.tendon_torque(x)
         out = {"q": x[:n], "qd": v[:n], "tau_tendon": tt,
                "tension": np.stack([self.P + np.maximum(tt, 0), self.P + np.maximum(-tt, 0)], axis=-1)}
-        if self.contact is not None:
-            pos, J = self._contact(x[:n], v[:n])
-            out["force"] = -self.contact.force(pos, J @ v[:n])
-        return out
+        return self._contact_output(x, v, out)
 
     def signals(self, x, v) -> dict:
         s = {"tau_tendon": self.tendon_torque(x), "theta": x[self.n:].copy()}
@@ -188,8 +185,7 @@ class TendonPlant(_TwoMass):
         if self.friction is not None:
             s["friction_stuck"] = self.friction.stuck.astype(float)
         if self.contact is not None:
-            pos, J = self._contact(x[: self.n], v[: self.n])
-            s["contact_force"] = self.contact.force(pos, J @ v[: self.n])
+            s["contact_force"] = self._contact_force(x, v)
             s["contact_sliding"] = np.array([float(self.contact.sliding)])
         return s
 

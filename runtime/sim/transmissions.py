@@ -58,6 +58,18 @@ class _TwoMass:
         J = self._J(q, self.p, self.frame)[:3]
         return X[:3, 3], J
 
+    def _contact_force(self, x, v):
+        """Force of the environment on the fingertip F (3,) [N], base axes (needs a contact)."""
+        n = self.n
+        pos, J = self._contact(x[:n], v[:n])
+        return self.contact.force(pos, J @ v[:n])
+
+    def _contact_output(self, x, v, out) -> dict:
+        """Add out['force'] = −F (finger on object [N]) when the plant has a contact."""
+        if self.contact is not None:
+            out["force"] = -self._contact_force(x, v)
+        return out
+
     def _mass_rhs(self, x, v, u):
         n = self.n
         q, qd = x[:n], v[:n]
@@ -74,10 +86,10 @@ class _TwoMass:
             link = link + J.T @ self.contact.force(pos, J @ qd)
         return Mf, np.concatenate([link, motor])
 
-    def _solve(self, Mf, r):
+    def _solve(self, Mf, r, v):
         fr = self.friction
         if fr is not None:
-            return fr.accel(Mf, r - fr.force(self._v))
+            return fr.accel(Mf, r - fr.force(v))
         return np.linalg.solve(Mf, r)
 
     def _clamp(self, a):
@@ -98,8 +110,7 @@ class _TwoMass:
         if s is not None and s[0] is x and s[1] is v:
             return s[4]
         Mf, r = self._mass_rhs(x, v, u)
-        self._v = v
-        return self._clamp(self._solve(Mf, r))
+        return self._clamp(self._solve(Mf, r, v))
 
     def implicit_accel(self, x, v, u, h):
         s = self._start
@@ -116,8 +127,7 @@ class _TwoMass:
                 K, D = K.copy(), D.copy()
                 K[:n, :n] += J.T @ KD[0] @ J
                 D[:n, :n] += J.T @ KD[1] @ J
-        self._v = v
-        return self._clamp(self._solve(Mf + h * D + h * h * K, r - h * (K @ v)))
+        return self._clamp(self._solve(Mf + h * D + h * h * K, r - h * (K @ v), v))
 
     def end_step(self, x, v):
         s, self._start = self._start, None
@@ -188,10 +198,7 @@ class ElasticPlant(_TwoMass):
         n, ts = self.n, self.spring_torque(x)
         out = {"q": x[:n], "qd": v[:n], "tau_sensor": ts, "tau_joint": self.A.T @ ts,
                "theta": x[n:], "theta_d": v[n:]}
-        if self.contact is not None:
-            pos, J = self._contact(x[:n], v[:n])
-            out["force"] = -self.contact.force(pos, J @ v[:n])
-        return out
+        return self._contact_output(x, v, out)
 
     def signals(self, x, v) -> dict:
         s = {"tau_spring": self.spring_torque(x)}

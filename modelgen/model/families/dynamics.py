@@ -9,10 +9,7 @@ In a coordinate set x with q = T x + c:  M_x = Tᵀ M T,  C_x = Tᵀ C(q, T ẋ)
 
 from __future__ import annotations
 
-import casadi as ca
-
-from modelgen.algorithms.friction import friction_torque
-from modelgen.algorithms.kinematics import frame_jacobian, frame_pose
+from modelgen.algorithms.kinematics import frame_pose
 from modelgen.model.context import DerivationContext
 
 COORD = {"joint": "q: joint positions (..., NQ) [rad or m]",
@@ -22,36 +19,28 @@ COORD = {"joint": "q: joint positions (..., NQ) [rad or m]",
 
 def emit(ctx: DerivationContext) -> None:
     poses = {f: frame_pose(ctx.tree, ctx.sym, ctx.world, f) for f in ctx.tree.frames}
-    jacs = {f: frame_jacobian(ctx.tree, ctx.sym, ctx.world, f) for f in ctx.tree.frames}
     for cs in ctx.coordinates:
         n, s = cs.n, cs.suffix
-        T = ca.DM(cs.T)
-        Tt = T.T
         coord = COORD[cs.kind]
         drive = " Motor space: tau_joint = ACTUATION.T @ tau_motor." if cs.kind == "drive" else ""
-        _, xd, _ = ctx.coordinate_symbols(cs)
-        fr = ca.mtimes(Tt, ctx.through(cs, ctx.full["friction"]))
-        if cs.extra_friction:
-            fr = fr + friction_torque(list(cs.extra_friction), ctx.sym, xd)
-        full = ctx.full
-        ctx.add(f"M{s}", ctx.args(cs, "q"), ca.mtimes([Tt, ctx.through(cs, full["M"]), T]), (n, n),
+        ctx.add(f"M{s}", ctx.args(cs, "q"), ctx.term(cs, "M"), (n, n),
                 "inertia matrix M", f"M{s}", api_doc=f"Inertia matrix M(q), (..., n, n) [kg·m²]. {coord}.{drive}")
-        ctx.add(f"C{s}", ctx.args(cs, "q", "qd"), ca.mtimes([Tt, ctx.through(cs, full["C"]), T]), (n, n),
+        ctx.add(f"C{s}", ctx.args(cs, "q", "qd"), ctx.term(cs, "C"), (n, n),
                 "Coriolis matrix C (Christoffel)", f"C{s}",
                 api_doc=f"Coriolis matrix C(q, qd) from the Christoffel symbols of M (Mdot - 2C skew), (..., n, n) "
                         f"[N·m·s/rad]. {coord}; qd its rates.{drive}")
-        ctx.add(f"G{s}", ctx.args(cs, "q"), ca.mtimes(Tt, ctx.through(cs, full["G"])), (n,), "gravity vector G",
+        ctx.add(f"G{s}", ctx.args(cs, "q"), ctx.term(cs, "G"), (n,), "gravity vector G",
                 f"G{s}", api_doc=f"Gravity vector G(q) = dP/dq, (..., n) [N·m or N]. {coord}.{drive}")
-        ctx.add(f"tau{s}", ctx.args(cs, "q", "qd", "qdd"), ca.mtimes(Tt, ctx.through(cs, full["tau"])), (n,),
+        ctx.add(f"tau{s}", ctx.args(cs, "q", "qd", "qdd"), ctx.term(cs, "tau"), (n,),
                 "inverse dynamics", f"tau{s}",
                 api_doc=f"Inverse dynamics M qdd + C qd + G, (..., n) [N·m or N], without friction. {coord}.{drive}")
-        ctx.add(f"friction{s}", ctx.args(cs, "qd"), fr, (n,), "friction torque", f"friction{s}",
+        ctx.add(f"friction{s}", ctx.args(cs, "qd"), ctx.term(cs, "friction"), (n,), "friction torque", f"friction{s}",
                 api_doc=f"Friction torque viscous*qd + coulomb*sign(qd), (..., n) [N·m or N]; it opposes motion "
                         f"(M qdd + C qd + G + friction = tau). qd: rates of the coordinates below. {coord}.{drive}")
         for frame, stem in ctx.frame_kernels.items():
             ctx.add(f"fk_{stem}{s}", ctx.args(cs, "q"), ctx.through(cs, poses[frame]), (4, 4), f"pose of {frame}",
                     f"fk{s}", frame, api_doc=f"Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. {coord}.")
-            ctx.add(f"jacobian_{stem}{s}", ctx.args(cs, "q"), ca.mtimes(ctx.through(cs, jacs[frame]), T), (6, n),
+            ctx.add(f"jacobian_{stem}{s}", ctx.args(cs, "q"), ctx.term(cs, f"J:{frame}"), (6, n),
                     f"geometric Jacobian of {frame}", f"jacobian{s}", frame,
                     api_doc=f"Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] "
                             f"per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). {coord}.")

@@ -39,17 +39,13 @@ def emit(ctx: DerivationContext) -> None:
     cs = next((c for c in ctx.coordinates if c.kind == "reduced"), ctx.coordinates[0])
     drive = next((c for c in ctx.coordinates if c.kind == "drive"), None)
     n = cs.n
-    T = ca.DM(cs.T)
     A = ca.DM(actuation_matrix(ctx.tree)[0])
     x, xd, _ = ctx.coordinate_symbols(cs)
     th, thd, tau_m, tau_l = (ca.SX.sym(nm, n) for nm in ("theta", "thetad", "tau_m", "tau_link"))
     K, Jm, Bm = ([sym.value(j.transmission.get(k)) for j in independent]
                  for k in ("stiffness", "motor_inertia", "motor_damping"))
     spring = ca.vertcat(*[K[i] * e for i, e in enumerate(ca.vertsplit(th - ca.mtimes(A, x)))])
-    M = ca.mtimes([T.T, ctx.through(cs, ctx.full["M"]), T])
-    h_full = ca.substitute([ctx.full["tau"]], [sym.qdd], [ca.SX.zeros(ctx.tree.nq)])[0]
-    h = ca.mtimes(T.T, ctx.through(cs, h_full))
-    f_link = ca.mtimes(T.T, ctx.through(cs, ctx.full["friction"]))
+    M, h, f_link = ctx.term(cs, "M"), ctx.term(cs, "h"), ctx.term(cs, "friction")
     f_motor = friction_torque(list(drive.extra_friction), sym, thd) if drive and drive.extra_friction \
         else ca.SX.zeros(n)
     state = ca.vertcat(x, th, xd, thd)

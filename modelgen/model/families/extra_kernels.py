@@ -20,9 +20,7 @@ import casadi as ca
 
 from modelgen.algorithms.energy import kinetic_energy, potential_energy
 from modelgen.algorithms.forward_dynamics import forward_dynamics
-from modelgen.algorithms.friction import friction_torque
 from modelgen.algorithms.jacobian_dot import classical_acceleration_bias, jacobian_time_derivative
-from modelgen.algorithms.kinematics import frame_jacobian
 from modelgen.ir import Arg
 from modelgen.model.context import DerivationContext
 from modelgen.model.families.dynamics import COORD
@@ -33,19 +31,12 @@ TAU = {"joint": "tau: joint torques (..., n) [N·m or N]", "reduced": "tau: gene
 
 def emit(ctx: DerivationContext) -> None:
     sym = ctx.sym
-    jacs = {f: frame_jacobian(ctx.tree, sym, ctx.world, f) for f in ctx.tree.frames}
-    h_full = ca.substitute([ctx.full["tau"]], [sym.qdd], [ca.SX.zeros(ctx.tree.nq)])[0]
     P = potential_energy(ctx.tree, sym, ctx.world)
     for cs in ctx.coordinates:
         n, s, kind = cs.n, cs.suffix, cs.kind
-        T = ca.DM(cs.T)
         x, xd, _ = ctx.coordinate_symbols(cs)
         coord = COORD[kind]
-        M = ca.mtimes([T.T, ctx.through(cs, ctx.full["M"]), T])
-        h = ca.mtimes(T.T, ctx.through(cs, h_full))
-        fr = ca.mtimes(T.T, ctx.through(cs, ctx.full["friction"]))
-        if cs.extra_friction:
-            fr = fr + friction_torque(list(cs.extra_friction), sym, xd)
+        M, h, fr = ctx.term(cs, "M"), ctx.term(cs, "h"), ctx.term(cs, "friction")
         tau = ca.SX.sym(f"tau_{kind}", n)
         fd_args = ctx.args(cs, "q", "qd")
         fd_args.insert(2, (Arg("tau", (n,), TAU[kind]), tau))
@@ -67,7 +58,7 @@ def emit(ctx: DerivationContext) -> None:
                 api_doc=f"Gravitational potential energy -sum m g.p_com over the moving links, shape (...) [J]; same zero as "
                         f"Pinocchio's computePotentialEnergy; G = dP/dq. {coord}.")
         for frame, stem in ctx.frame_kernels.items():
-            J = ca.mtimes(ctx.through(cs, jacs[frame]), T)
+            J = ctx.term(cs, f"J:{frame}")
             ctx.add(f"jacobian_dot_{stem}{s}", ctx.args(cs, "q", "qd"), jacobian_time_derivative(J, x, xd), (6, n),
                     f"Jacobian time derivative of {frame}", f"jacobian_dot{s}", frame,
                     api_doc=f"Time derivative dJ/dt of ``jacobian{s}`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, "
