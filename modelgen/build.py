@@ -1,13 +1,19 @@
 """``modelgen build``: specs → verified generated packages, deterministic, incremental, atomic.
 
-Each model is written to a staging folder inside the output folder, imported from there,
-verified against Pinocchio, and only then swapped in place of ``<out>/<name>/``; any failure
-leaves the previous package untouched. A model whose spec hash (and URDF hash) and generator
-fingerprint match its manifest is skipped.
+Each model is derived into a staging folder inside the output folder, imported from there,
+verified against Pinocchio, and only then exchanged with ``<out>/<name>/`` in one atomic
+``renameat2(RENAME_EXCHANGE)``: a reader, or a build killed at any point, sees the old or the
+new package, never none and never a mix. Builds into one output folder are serialized by a
+lock, and the build holding it first removes what killed builds left behind. Each spec is
+isolated: any failure (a crash included) keeps that model's previous package and the other
+specs still build. A model is skipped when its spec hash (and URDF hash) and generator
+fingerprint match its manifest and every file the manifest lists has the listed sha256.
+See "Atomic and serialized builds" in docs/developers.md.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
@@ -15,18 +21,22 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import time
+import traceback
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import modelgen
+from modelgen import outdir
 from modelgen.errors import BuildError, ModelgenError, SpecError, VerificationError
+from modelgen.outdir import shown_path
 from modelgen.spec.load import load_spec
 
 
 GENERATOR_SOURCES = ("spec", "model", "algorithms", "codegen", "ir.py", "build.py", "__init__.py")
+SUPPORT_NAMES = ("__init__.py", "_support.py", "_c_support.py")
 
 
 def generator_fingerprint() -> str:
@@ -56,70 +66,110 @@ def default_specs(root: Path = Path(".")) -> list[Path]:
     return sorted((root / "specs").glob("*.yaml"))
 
 
-def shown_path(path: Path) -> str:
-    try:
-        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
-    except ValueError:
-        return str(path)
 
 
-def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False, log=print,
-          compile_c: bool = False) -> BuildResult:
-    """Build ``specs`` into ``out``; ``compile_c`` (on in ``modelgen build`` unless ``--no-c``)
-    compiles each model's C kernels into its package folder and gates the C backend against
-    Pinocchio too. The .so is never committed; without it the C backend compiles on first use."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    result = BuildResult()
-    fingerprint = generator_fingerprint()
-    _write_support(out)
-    names: dict[str, str] = {}
-    pool = ThreadPoolExecutor(max_workers=2)
-    pending: list[_Staged] = []
-    for i, path in enumerate(specs, 1):
-        tag = f"[{i}/{len(specs)}]"
-        shown = shown_path(Path(path))
+def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False,
+          log: Callable[[str], None] = print, compile_c: bool = False) -> BuildResult:
+    """Build ``specs`` into ``out``, each model atomically and independently of the others.
+
+    Parameters
+    ----------
+    specs : spec files, built in order
+    out : output folder (created); one build at a time writes into it (a second one waits)
+    verify : run the Pinocchio gate (NumPy, and C when compiled) before a package goes live
+    force : rebuild models that are up to date
+    log : receives one line (or one message) per event
+    compile_c : compile each model's C kernels into its package folder (on in ``modelgen build``
+        unless ``--no-c``) and gate the C backend too. The .so is never committed; without it
+        the C backend compiles on first use.
+
+    Returns
+    -------
+    BuildResult : built, skipped and failed models (a spec's failure never stops the others)
+
+    Raises
+    ------
+    BuildError : ``out`` is not a folder or cannot be written
+    """
+    out = outdir.prepare_out(Path(out))
+    result, names, pending = BuildResult(), {}, []
+    with contextlib.ExitStack() as stack:
         try:
-            spec = load_spec(path, shown)
-        except SpecError as exc:
-            log(f"{tag} error: {exc}")
-            result.failed[shown] = str(exc)
-            result.spec_errors += 1
-            continue
-        if spec.name in names:
-            msg = f"{shown}:1 name={spec.name}: model name already used by {names[spec.name]}"
-            log(f"{tag} error: {msg}")
-            result.failed[shown] = msg
-            result.spec_errors += 1
-            continue
-        names[spec.name] = shown
-        for w in spec.warnings:
-            log(f"{tag} warning: {w}")
-        urdf_sha = _urdf_sha(spec)
-        if not force and _up_to_date(out / spec.name, spec.sha256, urdf_sha, fingerprint):
-            log(f"{tag} {spec.name}: up to date")
-            if compile_c:
-                from modelgen.codegen.c_package import compile_package
-                ok, note = compile_package(out / spec.name, spec.name)
-                if not note.endswith("present"):
-                    log(f"{tag} {spec.name}: {note}")
-            result.skipped.append(spec.name)
-            continue
-        try:
+            stack.enter_context(outdir.out_lock(out, log))
+            outdir.remove_leftovers(out, log)
+            outdir.kill_point("locked")
+            _write_support(out)
+        except OSError as exc:
+            raise BuildError(f"{exc.filename or out}: cannot write the output folder ({exc.strerror})") from None
+        fingerprint = generator_fingerprint()
+        pool = stack.enter_context(ThreadPoolExecutor(max_workers=2))
+
+        def start(spec, shown: str, tag: str) -> _Staged | None:
+            """Skip ``spec`` when its package is current and intact, else stage it (compiling in ``pool``)."""
+            if spec.name in names:
+                raise SpecError(shown, 1, "name", spec.name, f"model name already used by {names[spec.name]}")
+            names[spec.name] = shown
+            for w in spec.warnings:
+                log(f"{tag} warning: {w}")
+            urdf_sha = _urdf_sha(spec)
+            state = "forced" if force else _output_state(out / spec.name, spec.sha256, urdf_sha, fingerprint)
+            if state is None:
+                log(f"{tag} {spec.name}: up to date")
+                if compile_c:
+                    from modelgen.codegen.c_package import compile_package
+                    ok, note = compile_package(out / spec.name, spec.name)
+                    if not note.endswith("present"):
+                        log(f"{tag} {spec.name}: {note}")
+                result.skipped.append(spec.name)
+                return None
+            if state.startswith("damaged"):
+                log(f"{tag} {spec.name}: {state}, rebuilding")
             staged = _stage(spec, out, fingerprint, urdf_sha, tag)
-        except ModelgenError as exc:
-            log(f"{tag} {spec.name}: FAILED, previous output kept\n{exc}")
-            result.failed[spec.name] = str(exc)
-            continue
-        # the C compiler runs in the background while the next model is derived
-        staged.compiling = pool.submit(_compile, staged.pkg_dir, spec.name) if compile_c else None
-        pending.append(staged)
-        while len(pending) > 2:
-            _finish(pending.pop(0), verify, log, result)
-    for staged in pending:
-        _finish(staged, verify, log, result)
-    pool.shutdown()
+            # the C compiler runs in the background while the next model is derived
+            staged.compiling = pool.submit(_compile, staged.pkg_dir, spec.name) if compile_c else None
+            return staged
+        try:
+            for i, path in enumerate(specs, 1):
+                tag, shown, name = f"[{i}/{len(specs)}]", shown_path(Path(path)), None
+                try:
+                    spec = load_spec(path, shown)
+                    name = spec.name
+                    staged = start(spec, shown, tag)
+                    if staged is not None:
+                        pending.append(staged)
+                except Exception as exc:  # noqa: BLE001 (isolation: report it, go on with the next spec)
+                    _report(exc, tag, shown if name is None else name, log, result)
+                while len(pending) > 2:
+                    _finish(pending.pop(0), verify, log, result)
+            while pending:
+                _finish(pending.pop(0), verify, log, result)
+        finally:  # KeyboardInterrupt: drop what is staged; the live packages are untouched
+            for st in pending:
+                shutil.rmtree(st.stage, ignore_errors=True)
+            pool.shutdown(wait=False, cancel_futures=True)
     return result
+
+
+def _report(exc: Exception, tag: str, key: str, log, result: BuildResult) -> None:
+    """Log and record the failure of one spec: its message, or one line for an unexpected crash."""
+    if isinstance(exc, SpecError):
+        log(f"{tag} error: {exc}")
+        result.spec_errors += 1
+        msg = str(exc)
+    elif isinstance(exc, ModelgenError):
+        log(f"{tag} {key}: FAILED, previous output kept\n{exc}")
+        msg = str(exc)
+    else:
+        msg = _internal_error(exc)
+        log(f"{tag} {key}: FAILED, previous output kept; {msg}")
+    result.failed[key] = msg
+
+
+def _internal_error(exc: BaseException) -> str:
+    """One line for a crash: ``internal error (please report): Type: message (at file.py:line)``."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" (at {Path(frames[-1].filename).name}:{frames[-1].lineno})" if frames else ""
+    return f"internal error (please report): {type(exc).__name__}: {' '.join(str(exc).split())}{where}"
 
 
 def _compile(folder: Path, name: str) -> tuple[bool, str, float]:
@@ -136,13 +186,27 @@ def _urdf_sha(spec) -> str | None:
     return hashlib.sha256(resolve_urdf(spec.urdf, Path(spec.source).resolve()).read_bytes()).hexdigest()
 
 
-def _up_to_date(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str) -> bool:
+def _output_state(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str) -> str | None:
+    """None when ``folder`` holds the current package intact, else "missing", "stale" or "damaged: <file>"."""
+    if not folder.is_dir():
+        return "missing"
     try:
-        man = json.loads((folder / "manifest.json").read_text())
+        man = json.loads((folder / "manifest.json").read_bytes())
     except (OSError, ValueError):
-        return False
-    return (man.get("spec_sha256") == sha and man.get("urdf_sha256") == urdf_sha
-            and man.get("generator", {}).get("fingerprint") == fingerprint)
+        return "damaged: manifest.json"
+    generator = man.get("generator") if isinstance(man, dict) else None
+    files = man.get("files") if isinstance(man, dict) else None
+    if not (isinstance(generator, dict) and isinstance(files, dict) and man.get("spec_sha256") == sha
+            and man.get("urdf_sha256") == urdf_sha and generator.get("fingerprint") == fingerprint):
+        return "stale"  # manifests written before the "files" list count as stale
+    for name, digest in sorted(files.items()):
+        try:
+            intact = Path(name).name == name and hashlib.sha256((folder / name).read_bytes()).hexdigest() == digest
+        except OSError:
+            intact = False
+        if not intact:
+            return f"damaged: {name}"
+    return None
 
 
 def _write_support(out: Path) -> None:
@@ -150,16 +214,7 @@ def _write_support(out: Path) -> None:
     files = dict(support_files())
     files["__init__.py"] = top_init_text()
     for name, text in files.items():
-        _atomic_write(out / name, text)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    if path.exists() and path.read_text() == text:
-        return
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+        outdir.atomic_write(out / name, text)
 
 
 @dataclass
@@ -198,10 +253,16 @@ def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
     t_derive = time.perf_counter() - t0
     source = spec.source  # as shown to the user: relative to the working directory (the project root)
     files = package_files(model, modelgen.__version__, fingerprint, source, {"urdf_sha256": urdf_sha})
-    stage = Path(tempfile.mkdtemp(dir=out, prefix=f".stage-{spec.name}-"))
-    (stage / spec.name).mkdir()
-    for name, text in files.items():
-        (stage / spec.name / name).write_text(text)
+    stage, _ = outdir.new_entry(out, f".stage-{spec.name}-", os.mkdir)
+    try:
+        (stage / spec.name).mkdir()
+        for name, text in files.items():
+            (stage / spec.name / name).write_text(text, encoding="utf-8", newline="\n")
+            outdir.kill_point("staging")
+        outdir.kill_point("staged")
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
     return _Staged(spec, model, stage, out, tag, t_derive)
 
 
@@ -209,27 +270,28 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
     """Wait for the compile, run the Pinocchio gate (NumPy and C), swap the package in place."""
     spec, model = st.spec, st.model
     try:
-        c_ok, c_note, t_c = st.compiling.result() if st.compiling else (False, "C not compiled (--no-c)", 0.0)
-        t1 = time.perf_counter()
-        ops = sum(r.op_count for r in model.routines)
-        if verify:
-            from modelgen.crosscheck.verify import error_table, failures, verify_package
-            pkg = import_staged(st.stage, spec.name, st.out)
-            errors = verify_package(pkg, spec)
-            if c_ok:  # the C backend passes the same gate
-                errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
-            bad = failures(errors)
-            if bad:
-                raise VerificationError(f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
-                                        f"use --no-verify to write it anyway\n{error_table(bad)}")
-        t_verify = time.perf_counter() - t1
-        _swap(st.pkg_dir, st.out / spec.name)
-    except ModelgenError as exc:
-        log(f"{st.tag} {spec.name}: FAILED, previous output kept\n{exc}")
-        result.failed[spec.name] = str(exc)
+        try:
+            c_ok, c_note, t_c = st.compiling.result() if st.compiling else (False, "C not compiled (--no-c)", 0.0)
+            t1 = time.perf_counter()
+            ops = sum(r.op_count for r in model.routines)
+            if verify:
+                from modelgen.crosscheck.verify import error_table, failures, verify_package
+                pkg = import_staged(st.stage, spec.name, st.out)
+                errors = verify_package(pkg, spec)
+                if c_ok:  # the C backend passes the same gate
+                    errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
+                bad = failures(errors)
+                if bad:
+                    raise VerificationError(f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
+                                            f"use --no-verify to write it anyway\n{error_table(bad)}")
+            t_verify = time.perf_counter() - t1
+            outdir.kill_point("verified")
+            outdir.swap(st.pkg_dir, st.out / spec.name)
+        finally:
+            shutil.rmtree(st.stage, ignore_errors=True)  # the staging folder, now holding the old package
+    except Exception as exc:  # noqa: BLE001 (isolation, see build)
+        _report(exc, st.tag, spec.name, log, result)
         return
-    finally:
-        shutil.rmtree(st.stage, ignore_errors=True)
     log(f"{st.tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {st.t_derive:.2f} s"
         + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)")
         + f"; {c_note}" + (f" in {t_c:.2f} s" if c_ok else ""))
@@ -241,7 +303,7 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
 def import_staged(stage: Path, name: str, out: Path | None = None):
     """Import ``stage/<name>`` under a unique top-level name (support files from ``out``)."""
     if out is not None and Path(out).resolve() != Path(stage).resolve():
-        for f in ("__init__.py", "_support.py", "_c_support.py"):
+        for f in SUPPORT_NAMES:
             shutil.copy(out / f, stage / f)
     top = f"_modelgen_stage_{abs(hash(str(stage)))}"
     spec = importlib.util.spec_from_file_location(top, stage / "__init__.py", submodule_search_locations=[str(stage)])
@@ -251,12 +313,5 @@ def import_staged(stage: Path, name: str, out: Path | None = None):
     return importlib.import_module(f"{top}.{name}")
 
 
-def _swap(new: Path, target: Path) -> None:
-    """Replace ``target`` by ``new`` with two renames (the old folder is removed last)."""
-    old = None
-    if target.exists():
-        old = target.with_name(f".{target.name}.old-{os.getpid()}")
-        os.replace(target, old)
-    os.replace(new, target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+
+

@@ -3,10 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
 from modelgen.errors import ModelgenError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= value <= 100_000:
+        raise argparse.ArgumentTypeError(f"expected 1 to 100000, got {value}")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -20,7 +31,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--no-c", action="store_true", help="write the C kernels but do not compile them")
     v = sub.add_parser("verify", help="compare a spec's model with Pinocchio and print the error table")
     v.add_argument("spec", type=Path)
-    v.add_argument("--states", type=int, default=20, help="random states to compare (default 20)")
+    v.add_argument("--states", type=_positive_int, default=20, help="random states to compare (default 20)")
     s = sub.add_parser("show", help="print a spec's symbols, parameters and equations M, C, G")
     s.add_argument("spec", type=Path)
     s.add_argument("--format", choices=("markdown", "latex"), default="markdown", help="output format (default markdown)")
@@ -59,15 +70,28 @@ def _build(args) -> int:
     if not specs:
         print("error: no specs given and none found in specs/*.yaml", file=sys.stderr)
         return 2
-    for s in specs:
-        if not s.is_file():
-            print(f"error: {s}: no such spec file", file=sys.stderr)
-            return 2
-    res = build(specs, args.out, verify=not args.no_verify, force=args.force, compile_c=not args.no_c)
-    print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed)}")
-    if res.spec_errors:
+    missing = [s for s in specs if not s.is_file()]
+    for s in missing:
+        print(f"error: {s}: no such spec file", file=sys.stderr)
+    # --out that is a file (or under one) raises BuildError: `error: <out>: ...`, exit 2 (main);
+    # a failing or crashing spec is reported by build and the others still build
+    present = [s for s in specs if s not in missing]
+    if not present:
+        return 2
+    res = build(present, args.out, verify=not args.no_verify, force=args.force, compile_c=not args.no_c,
+                log=_log_line)
+    print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed) + len(missing)}")
+    if res.spec_errors or missing:
         return 2
     return 1 if res.failed else 0
+
+
+_FAILURE = re.compile(r"\[\d+/\d+\] (error: |\S+: FAILED)")
+
+
+def _log_line(line: str) -> None:
+    """Progress to stdout, failures to stderr; flushed, so "waiting for another build" shows at once."""
+    print(line, file=sys.stderr if _FAILURE.match(line) else sys.stdout, flush=True)
 
 
 def _verify(args) -> int:

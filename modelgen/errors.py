@@ -28,10 +28,10 @@ class SpecError(ModelgenError):
 
     def __init__(self, file: str, line: int | None, path: str, value, reason: str):
         self.file, self.line, self.path, self.value, self.reason = file, line, path, value, reason
-        where = f"{file}:{line}" if line else f"{file}"
-        key = path or "<root>"
-        shown = "" if value is None else f"={_short(value)}"
-        super().__init__(f"{where} {key}{shown}: {reason}")
+        where = f"{printable(str(file), 300)}:{line}" if line else printable(str(file), 300)
+        key = printable(path, 120) or "<root>"
+        shown = "" if value is None else f"={short(value)}"
+        super().__init__(f"{where} {key}{shown}: {printable(reason, 600)}")
 
 
 class VerificationError(ModelgenError):
@@ -42,8 +42,15 @@ class BuildError(ModelgenError):
     """A build step failed; the previous output is untouched."""
 
 
-def _short(value) -> str:
-    text = repr(value) if not isinstance(value, str) else value
+def printable(text: str, limit: int) -> str:
+    """``text`` on one line for a terminal: non-printable characters as escapes, at most ``limit`` long."""
+    if not text.isprintable():
+        text = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def short(value) -> str:
+    text = value if isinstance(value, str) and value.isprintable() else repr(value)  # one line, always
     return text if len(text) <= 60 else text[:57] + "..."
 
 

@@ -88,7 +88,8 @@ def lower(name: str, inputs: list[tuple[Arg, ca.SX]], outputs: list[tuple[Arg, c
           api: Api | None = None) -> Routine:
     """Lower SX expressions to a :class:`Routine` (CSE, then CasADi's register allocation)."""
     exprs = ca.cse([_as_matrix(e, a) for a, e in outputs])
-    fn = ca.Function(name, [s for _, s in inputs], exprs, {"cse": True} if _has_cse_option() else {})
+    fn = ca.Function("routine", [s for _, s in inputs], exprs,  # the IR name is ours: CasADi restricts its own
+                     {"cse": True} if _has_cse_option() else {})
     body = []
     sparsities = [fn.sparsity_out(k) for k in range(fn.n_out())]
     for k in range(fn.n_instructions()):

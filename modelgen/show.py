@@ -20,11 +20,13 @@ import sympy as sp
 from modelgen.algorithms.kinematics import link_placements, world_placements
 from modelgen.algorithms.lagrangian import coriolis_matrix, gravity_vector
 from modelgen.algorithms.mass_matrix import mass_matrix
+from modelgen.codegen.text import markdown
 from modelgen.ir import Arg, Routine, lower
 from modelgen.model.symbols import make_symbols
 from modelgen.model.tree import build_tree
 from modelgen.spec.expr import evaluate
 from modelgen.spec.load import load_spec
+from modelgen.spec.names import kernel_stem
 
 FORMATS = ("markdown", "latex")
 SIMPLIFY_MAX_NQ = 3  # simplify every entry up to this many joints ...
@@ -82,8 +84,16 @@ def model_equations(spec) -> dict:
              "G": (gravity_vector(tree, sym, world, sym.q), ("q",))}
     params = list(spec.parameters)
     taken = set(params)
-    q = [sp.Symbol(n if n not in taken else f"q_{n}", real=True) for n in tree.joint_names]
-    qd = [sp.Symbol(f"qd_{n}", real=True) for n in tree.joint_names]
+    stems = []  # joint names as symbol names: ASCII identifiers, distinct from each other and from p
+    for n in tree.joint_names:
+        stem = kernel_stem(n)
+        stem = stem if stem not in taken else f"q_{stem}"
+        while stem in taken:
+            stem += "_"
+        taken.add(stem)
+        stems.append(stem)
+    q = [sp.Symbol(n, real=True) for n in stems]
+    qd = [sp.Symbol(f"qd_{n}", real=True) for n in stems]
     p = [sp.Symbol(n, real=True) for n in params]
     by_name = {"q": (sym.q, q), "qd": (sym.qd, qd)}
     out = {"q": q, "qd": qd, "p": p, "ops": {}, "tree": tree}
@@ -112,11 +122,11 @@ def show(spec_path: Path, fmt: str = "markdown", generated: Path = Path("generat
     small = n <= SIMPLIFY_MAX_NQ and sum(eq["ops"].values()) <= SIMPLIFY_MAX_OPS
     tex = fmt == "latex"
     names = {qd: rf"\dot{{{sp.latex(q)}}}" for q, qd in zip(eq["q"], eq["qd"])}
-    lines = [f"# {spec.name}: equations of motion", "", spec.description.strip() or "", "",
+    lines = [f"# {spec.name}: equations of motion", "", markdown(spec.description), "",
              "M(q) q̈ + C(q, q̇) q̇ + G(q) + friction(q̇) = τ, full joint coordinates, SI units.", ""]
     lines += ["## Symbols", "", "| symbol | meaning |", "|---|---|"]
     for j, (qs, qds) in enumerate(zip(eq["q"], eq["qd"])):
-        lines.append(f"| `{qs}`, `{qds}` | position and rate of joint {eq['tree'].joint_names[j]} "
+        lines.append(f"| `{qs}`, `{qds}` | position and rate of joint {markdown(eq['tree'].joint_names[j])} "
                      f"({eq['tree'].spec.moving_joints[j].type}) |")
     lines += ["", "## Parameters", "", "| name | default |", "|---|---|"]
     lines += [f"| `{k}` | {float(evaluate(v, spec.parameters)):.6g} |" for k, v in spec.parameters.items()]

@@ -5,6 +5,7 @@ NaN/inf propagation, deterministic text, the standalone example and first-use co
 
 from __future__ import annotations
 
+import importlib
 import os
 import shutil
 import subprocess
@@ -131,6 +132,7 @@ def test_every_shipped_model_compiles_strict_and_matches_numpy(shipped):
     for name in names:
         pkg = import_staged(out, name)
         lib, k = pkg.c_backend.LIBRARY, pkg._k
+        check = importlib.import_module(pkg.__name__.rpartition(".")[0] + "._support").real_array
         for r in derive(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml")).routines:
             single, batch = lib.single(r.name, len(r.inputs) + 1), lib.batch(r.name, len(r.inputs))
             shape, ins = r.outputs[0].shape, [(a.name, a.size) for a in r.inputs]
@@ -140,7 +142,7 @@ def test_every_shipped_model_compiles_strict_and_matches_numpy(shipped):
             single(*args, res)
             _agree(res, getattr(k, f"{r.name}_s")(*[a.tolist() for a in args]), f"{name}.{r.name}")
             Q = [rng.uniform(-np.pi, np.pi, (50, n)) if a != "p" else p for a, n in ins]
-            res_b = c_runtime.evaluate(single, batch, shape, [(x, n, a) for x, (a, n) in zip(Q, ins)])
+            res_b = c_runtime.evaluate(single, batch, shape, [(x, n, a) for x, (a, n) in zip(Q, ins)], check)
             _agree(res_b, getattr(k, f"{r.name}_b")((50,), *Q), f"{name}.{r.name} batch")
 
 

@@ -1,7 +1,8 @@
 """Regressors (issue #3): Slotine–Li Y^d against M q̈_r + C q̇_r + G (Christoffel C) and Pinocchio's
-rnea and computeJointTorqueRegressor; base parameters (same torque, full rank, count = rank);
-kinematic regressor against the Jacobian and its linearity error; gravity regressor and the
-seed-001 least-squares mass identification."""
+rnea and computeJointTorqueRegressor; base parameters (same torque, full rank, count = rank), also
+on real arm and hand URDFs (issue #13: no base column of round-off); kinematic regressor against the
+Jacobian and its linearity error; gravity regressor and the seed-001 least-squares mass
+identification."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from chains import random_chain_spec
+from conftest import build_and_import
 from modelgen.algorithms.base_parameters import numerical_rank
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.errors import SpecError
@@ -99,6 +101,91 @@ def check_base_rank(pkg, n_states=200, seed=2):
         rank = numerical_rank(W)
         assert Wb.shape[1] == rank, (s, Wb.shape, rank)
         assert numerical_rank(Wb) == Wb.shape[1]
+
+
+# Fixed-base chains of example-robot-data (issue #13): (URDF, base, tip). Before the fix, the ones
+# marked * had a base column of round-off (a parameter no motion excites, kept because a column of
+# round-off scaled to unit norm looks independent) and one base parameter too many: panda, xarm7,
+# z1, pr2 (link 2's first moment along its own axis, perpendicular to the vertical joint 1),
+# kinova (link 1's mcx, mcy at 8e-14: joint 1's rpy 0 3.14159265359 0 tilts it by 2e-13), icub
+# (5.55e-17 axis and rpy entries, and Yd_base θ_base was off by 1e-3).
+URDF_CHAINS = {
+    "panda": ("panda_description/urdf/panda.urdf", "panda_link0", "panda_hand_tcp"),  # *
+    "kinova": ("kinova_description/robots/kinova.urdf", "base", "j2s6s200_end_effector"),  # *
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", "world", "link_eef"),  # *
+    "z1": ("z1_description/urdf/z1.urdf", "world", "link06"),  # *
+    "pr2_right_arm": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_gripper_tool_frame"),  # *
+    "icub_left_arm": ("icub_description/robots/icub.urdf", "chest", "l_hand_dh_frame"),  # *
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"),
+    "talos_left_arm": ("talos_data/robots/talos_left_arm.urdf", "arm_left_1_link", "gripper_left_fingertip_1_link"),
+    "allegro_index": ("allegro_hand_description/urdf/allegro_right_hand.urdf", "palm_link", "link_3.0_tip"),
+    "so100": ("so_arm_description/urdf/so100.urdf", "base", "jaw"),  # 3.14158, 1.57079: genuine 2e-6 columns
+    "double_pendulum": ("double_pendulum_description/urdf/double_pendulum.urdf", "base_link", "link2"),
+}
+ROUNDOFF = 1e-14  # column norms (relative to the largest) at or below: round-off
+GENUINE = 1e-8  # at or above: a parameter that motion excites; nothing may fall in between
+
+
+def check_base_is_a_base(pkg, n_states=200, seed=2):
+    """(a) no Yd_base column is zero to round-off, (b) Yd_base has full column rank (unit-norm
+    columns), (c) the base count is the numerical rank of Yd, (d) Yd_base θ_base = Yd θ_d =
+    M q̈_r + C q̇_r + G (+ friction). Every decision has a margin: column norms are round-off or
+    genuine with a gap, and the scaled singular values of Yd have a gap around the cut."""
+    rng = np.random.default_rng(seed)
+    n = pkg.NQ
+    q, qd, qdr, qddr = np.moveaxis(rng.uniform(-np.pi, np.pi, (n_states, 4, n)), 1, 0)
+    Y, Yb = pkg.Yd(q, qd, qdr, qddr), pkg.Yd_base(q, qd, qdr, qddr)
+    W, Wb = np.concatenate(Y), np.concatenate(Yb)
+    rel = np.linalg.norm(W, axis=0) / np.max(np.linalg.norm(W, axis=0))
+    between = [(pkg.THETA_D_NAMES[k], f"{rel[k]:.1e}") for k in np.flatnonzero((rel > ROUNDOFF) & (rel < GENUINE))]
+    assert not between, f"columns neither round-off nor excited: {between}"
+    live = rel >= GENUINE
+    s = np.linalg.svd(W[:, live] / np.linalg.norm(W[:, live], axis=0), compute_uv=False)
+    s = s / s[0]
+    rank = int(np.sum(s > 1e-9))
+    assert s[rank - 1] > 1e-4 and (rank == s.size or s[rank] < 1e-11), s[max(rank - 3, 0):rank + 3]
+    rel_b = np.linalg.norm(Wb, axis=0) / np.max(np.linalg.norm(W, axis=0))
+    dead = [(pkg.THETA_BASE_NAMES[k], f"{rel_b[k]:.1e}") for k in np.flatnonzero(rel_b < GENUINE)]
+    assert not dead, f"base columns that no motion excites: {dead}"  # (a)
+    sb = np.linalg.svd(Wb / np.linalg.norm(Wb, axis=0), compute_uv=False)
+    assert sb[-1] > 1e-4 * sb[0], sb[-3:] / sb[0]  # (b)
+    assert Wb.shape[1] == rank, (Wb.shape[1], rank)  # (c)
+    expect = (np.einsum("kij,kj->ki", pkg.M(q), qddr) + np.einsum("kij,kj->ki", pkg.C(q, qd), qdr) + pkg.G(q)
+              + np.array([_friction(pkg, "", np.eye(n), a, b) for a, b in zip(qd, qdr)]))
+    _close(Y @ pkg.theta_d(), expect, 1e-9)
+    _close(Yb @ pkg.theta_base(), expect, 1e-9)  # (d)
+
+
+@pytest.mark.parametrize("name", URDF_CHAINS)
+def test_urdf_base_parameters_are_a_base(name, tmp_path):
+    """Built with the Pinocchio gate: snapping the URDF's right angles keeps it within 1e-9."""
+    urdf, base, tip = URDF_CHAINS[name]
+    spec = tmp_path / f"{name}.yaml"
+    spec.write_text(f"name: {name}\nurdf: example-robot-data://{urdf}\nbase: {base}\ntip: {tip}\n")
+    check_base_is_a_base(build_and_import(spec, tmp_path / "gen", verify=True))
+
+
+def test_round_off_columns_are_zero():
+    """A column of round-off is not rank (scaled to unit norm it would be noise of full rank) and
+    gets K = 0; a small genuine column (1e-7 of the largest) is kept."""
+    from modelgen.algorithms.base_parameters import base_parameters
+    rng = np.random.default_rng(8)
+    A = rng.normal(size=(60, 3))
+    W = np.column_stack([A, 1e-17 * rng.normal(size=60), A[:, 0] + A[:, 1], 1e-7 * rng.normal(size=60)])
+    assert numerical_rank(W) == 4
+    bp = base_parameters(lambda g: W, W.shape[1], np.zeros(0))
+    assert bp.indep == (0, 1, 2, 5) and bp.dep == (3, 4)
+    np.testing.assert_array_equal(bp.K(np.zeros(0)), [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]])
+
+
+def test_right_angles_are_snapped():
+    """12-digit prints of π/2 and π are exact right angles in the kinematics; 1.5708 is kept."""
+    import casadi as ca
+    from modelgen.algorithms.spatial import rpy_rotation
+    R = np.array(ca.DM(rpy_rotation([-1.57079632679, 0.0, 3.14159265359])))
+    np.testing.assert_array_equal(R, [[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+    R = np.array(ca.DM(rpy_rotation([1.5708, 0.0, 0.0])))
+    assert R[1, 1] == np.cos(1.5708) and R[1, 1] != 0.0
 
 
 @pytest.mark.parametrize("name", SHIPPED)

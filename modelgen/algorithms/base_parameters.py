@@ -11,6 +11,11 @@ kinematics (an inertia moved by p picks up m·p and m·p·pᵀ), so K(g) is fitt
 basis from K at several g, with coefficients snapped to simple fractions, and checked at fresh g;
 when the check fails, K is the constant K(g0) and the result says so (``exact_in_p`` False).
 Everything is seeded: the same inputs give the same K, bit for bit.
+
+Columns that are zero to round-off (terms that cancel in exact arithmetic but not in the expression
+graph) are decided before any column is scaled to unit norm (:func:`zero_columns`): scaled, they
+would be full-rank noise, kept as base parameters that no motion excites. They are dependent, with
+K = 0.
 """
 
 from __future__ import annotations
@@ -23,15 +28,31 @@ import numpy as np
 
 TOL_DEPENDENT = 1e-8  # residual (unit-norm column) below which a column is in the span of the kept ones
 RANK_RTOL = 1e-10  # singular values below RANK_RTOL·s_max (unit-norm columns) are round-off
+ZERO_RTOL = 1e-12  # a column with norm ≤ ZERO_RTOL × the largest column norm is zero (round-off)
 
 
 def numerical_rank(W: np.ndarray) -> int:
     """Rank of W with unit-norm columns, cutting singular values below RANK_RTOL·s_max.
 
     NumPy's default cut (s_max·max(m, n)·eps) counts round-off of structurally dependent columns
-    as rank on tall regressors (seen on a kinova chain: s = 0.21 then 5.9e-14)."""
+    as rank on tall regressors (seen on a kinova chain: s = 0.21 then 5.9e-14). Columns that are
+    zero to round-off (:func:`zero_columns`) count as zero: scaled to unit norm they would be noise
+    of full rank."""
     s = np.linalg.svd(_normalized(W), compute_uv=False)
     return int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
+
+
+def zero_columns(W: np.ndarray) -> np.ndarray:
+    """Mask of the columns of W that are zero to round-off: norm ≤ ZERO_RTOL × the largest one.
+
+    A parameter that no motion excites can still have a column of round-off: its terms cancel in
+    exact arithmetic but not in the expression graph (Panda's link 2 first moment along its own
+    axis, which is perpendicular to the vertical joint 1: 1e-17 of the largest column). Such columns
+    sit at ≤ 1e-15; the smallest genuine ones on the example-robot-data arms are ≥ 1e-7 (kinova's
+    link-2 mass, 1.6 mm off the vertical joint 1; so100's first moments reached only through its
+    3.14158 and 1.57079 prints of right angles, 2e-6)."""
+    norms = np.linalg.norm(W, axis=0)
+    return norms <= ZERO_RTOL * norms.max() if norms.size else np.zeros(0, dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -71,13 +92,16 @@ def independent_columns(W: np.ndarray, tol: float = TOL_DEPENDENT) -> list[int]:
 
 
 def _normalized(W: np.ndarray) -> np.ndarray:
-    """Columns scaled to unit norm (zero columns kept zero): ranks do not depend on units."""
+    """Columns scaled to unit norm, round-off columns set to zero: ranks do not depend on units."""
     norms = np.linalg.norm(W, axis=0)
-    return W / np.where(norms > 0, norms, 1.0)
+    zero = zero_columns(W)
+    return np.where(zero, 0.0, W / np.where(zero, 1.0, norms))
 
 
 def _solve_K(W: np.ndarray, indep: list[int], dep: list[int]) -> np.ndarray:
-    K, *_ = np.linalg.lstsq(W[:, indep], W[:, dep], rcond=None)
+    """W_dep = W_indep K in least squares; a round-off column of W_dep gets K = 0 exactly."""
+    rhs = np.where(zero_columns(W)[dep], 0.0, W[:, dep])
+    K, *_ = np.linalg.lstsq(W[:, indep], rhs, rcond=None)
     return K
 
 

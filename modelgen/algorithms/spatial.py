@@ -6,9 +6,18 @@ Constant coefficients are folded while building so that zero terms never reach t
 
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 
 from modelgen.spec.rotation import rpy_entries
+
+# A constant angle within ANGLE_SNAP of a multiple of π/2 is that multiple: URDFs print π/2 and π
+# with 12 digits (1.57079632679, 3.14159265359: 5e-12 and 2e-13 off), which leaves first moments
+# that no motion excites at 1e-13 instead of exactly 0. The rotation moves by at most ANGLE_SNAP,
+# well inside the 1e-9 Pinocchio gate (the gate error is about the angle change: allegro's
+# 1.5707963259, 9e-10 off, would cost 8.9e-10, so coarser prints such as 1.5708 are kept as written).
+ANGLE_SNAP = 1e-10
 
 
 def sx3(values) -> ca.SX:
@@ -26,10 +35,27 @@ def cross(a: ca.SX, b: ca.SX) -> ca.SX:
 def rpy_rotation(rpy) -> ca.SX:
     """Rz(yaw)·Ry(pitch)·Rx(roll); float angles give a constant matrix."""
     if all(isinstance(a, (int, float)) for a in rpy):
-        import math
-        return ca.SX([[_snap(x) for x in row] for row in rpy_entries(*rpy, sin=math.sin, cos=math.cos)])
+        return ca.SX([[_snap(x) for x in row] for row in rpy_entries(*rpy, sin=_sin, cos=_cos)])
     e = rpy_entries(*[ca.SX(a) if isinstance(a, (int, float)) else a for a in rpy], sin=ca.sin, cos=ca.cos)
     return ca.vertcat(*[ca.horzcat(*row) for row in e])
+
+
+def _sin_cos(angle: float) -> tuple[float, float]:
+    """(sin, cos) of a constant angle, exactly (0 or ±1) within ANGLE_SNAP of a multiple of π/2
+    (only for |angle| ≤ 100 rad, which covers any written angle; huge floats are left to math)."""
+    if abs(angle) <= 100.0:
+        k = round(angle / (math.pi / 2))
+        if abs(angle - k * (math.pi / 2)) <= ANGLE_SNAP:
+            return ((0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0))[k % 4]
+    return math.sin(angle), math.cos(angle)
+
+
+def _sin(angle: float) -> float:
+    return _sin_cos(angle)[0]
+
+
+def _cos(angle: float) -> float:
+    return _sin_cos(angle)[1]
 
 
 def _snap(x: float) -> float:

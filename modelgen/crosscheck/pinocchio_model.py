@@ -1,13 +1,22 @@
 """Build the Pinocchio reference of a spec at given parameter values.
 
 YAML specs are rebuilt joint by joint (``addJoint`` + ``appendBodyToJoint``); URDF specs go
-through Pinocchio's own URDF parser with every joint off the chain locked at zero, so our
+through Pinocchio's own URDF parser with every joint the spec does not move locked, so our
 URDF reader is checked too. The reference is expressed in the spec's base frame.
+
+Couplings are read independently of our reader: the URDF's ``<mimic>`` tags with ElementTree
+(q = multiplier·q_master + offset, chains composed here again) and the YAML couplings of the
+spec. They give the reference's own reduction q = T x + c over the independent joints and the
+value at which each locked mimic joint is held (multiplier·q_master + offset, its master locked:
+q_master = 0 unless it mimics too); every other locked joint is held at zero. The lock
+configuration is built with ``pin.integrate`` from a velocity vector, so continuous joints
+((cos, sin) in Pinocchio) are placed right.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -20,11 +29,17 @@ from modelgen.spec.types import RobotSpec
 @dataclass
 class Reference:
     """A Pinocchio model whose joint order may differ from ours: ``q_pin(q)`` converts,
-    ``perm[k]`` is Pinocchio's velocity index of our coordinate k."""
+    ``perm[k]`` is Pinocchio's velocity index of our coordinate k. ``T``, ``c``: the reference's
+    own reduction q = T x + c over ``independent`` (identity without couplings); ``A``: the
+    actuation map θ = A x (None without actuation)."""
 
     model: pin.Model
     perm: np.ndarray
     X_root_base: pin.SE3
+    T: np.ndarray = field(default=None)
+    c: np.ndarray = field(default=None)
+    independent: tuple[str, ...] = ()
+    A: np.ndarray | None = None
 
     def q_pin(self, q: np.ndarray) -> np.ndarray:
         v = np.zeros(self.model.nv)
@@ -40,9 +55,98 @@ class Reference:
 def reference_model(spec: RobotSpec, params: dict[str, float] | None = None) -> Reference:
     env = dict(spec.parameters)
     env.update(params or {})
-    if spec.urdf is not None:
-        return _from_urdf(spec, env)
-    return _from_spec(spec, env)
+    mimics = _urdf_mimics(_urdf_path(spec)) if spec.urdf is not None else {}
+    ref = _from_urdf(spec, env, mimics) if spec.urdf is not None else _from_spec(spec, env)
+    ref.T, ref.c, ref.independent = _reduction(spec, mimics)
+    ref.A = _actuation(spec, ref.independent)
+    return ref
+
+
+def _urdf_path(spec: RobotSpec):
+    from pathlib import Path
+
+    from modelgen.spec.urdf import resolve_urdf
+    return resolve_urdf(spec.urdf, Path(spec.source).resolve())
+
+
+def _urdf_mimics(path) -> dict[str, tuple[str, float, float]]:
+    """{joint: (master, multiplier, offset)} of every non-fixed ``<joint>`` with a ``<mimic>``."""
+    out = {}
+    for j in ET.parse(path).getroot().findall("joint"):  # direct children (<transmission> has <joint> too)
+        m = j.find("mimic")
+        if m is not None and j.get("type") != "fixed":
+            out[j.get("name")] = (m.get("joint"), float(m.get("multiplier", "1")), float(m.get("offset", "0")))
+    return out
+
+
+def _affine(spec: RobotSpec, mimics: dict) -> tuple[callable, list[str]]:
+    """(expr, independent): expr(joint) = ({independent joint: coefficient}, constant) with
+    q_joint = Σ coefficient·x + constant; URDF mimics first, then the spec's YAML couplings."""
+    moving = [j.name for j in spec.moving_joints]
+    yaml = {c.joint: (c.master, c.ratio, c.offset) for c in spec.couplings if c.joint not in mimics}
+    follows = {**yaml, **mimics}
+    independent = [n for n in moving if n not in follows]
+    memo: dict[str, tuple[dict, float]] = {}
+
+    def expr(name: str, depth: int = 0):
+        if name in memo:
+            return memo[name]
+        if depth > len(follows) + 1:
+            raise ValueError(f"couplings or mimic joints form a cycle through '{name}'")
+        if name in follows:
+            master, k, c = follows[name]
+            coef, const = expr(master, depth + 1)
+            out = ({n: k * a for n, a in coef.items()}, k * const + c)
+        elif name in moving:
+            out = ({name: 1.0}, 0.0)
+        else:  # locked (or fixed): held at 0 unless it mimics
+            out = ({}, 0.0)
+        memo[name] = out
+        return out
+    return expr, independent
+
+
+def _reduction(spec: RobotSpec, mimics: dict) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    expr, independent = _affine(spec, mimics)
+    col = {n: i for i, n in enumerate(independent)}
+    moving = spec.moving_joints
+    T, c = np.zeros((len(moving), len(independent))), np.zeros(len(moving))
+    for row, j in enumerate(moving):
+        coef, c[row] = expr(j.name)
+        for n, a in coef.items():
+            T[row, col[n]] = a
+    return T, c, tuple(independent)
+
+
+def _actuation(spec: RobotSpec, independent: tuple[str, ...]) -> np.ndarray | None:
+    """θ = A x: the spec's matrix on its actuated joints, identity on the others."""
+    act = spec.actuation
+    if act is None:
+        return None
+    A = np.eye(len(independent))
+    idx = [independent.index(j) for j in act.joints]
+    A[np.ix_(idx, idx)] = np.array(act.matrix, dtype=float)
+    return A
+
+
+def _lock_configuration(full: pin.Model, spec: RobotSpec, mimics: dict, lock: list[int],
+                        original: dict[str, str]) -> np.ndarray:
+    """The full model's configuration at which the joints ``lock`` are held: 0, or a locked mimic
+    joint's multiplier·q_master + offset (an error if it would follow a moving joint)."""
+    expr, _ = _affine(spec, mimics)
+    v = np.zeros(full.nv)
+    for i in lock:
+        name = original.get(full.names[i], full.names[i])
+        coef, const = expr(name)
+        moving = [n for n, a in coef.items() if a != 0.0]
+        if moving:
+            raise ValueError(f"joint '{name}' is locked in the spec but mimics the moving joint '{moving[0]}'")
+        jm = full.joints[i]
+        if jm.nv != 1 and const != 0.0:
+            raise ValueError(f"joint '{name}' with {jm.nv} velocities cannot be held at {const}")
+        if jm.nv == 1:
+            v[jm.idx_v] = const
+    return pin.integrate(full, pin.neutral(full), v)
 
 
 def _val(v, env):
@@ -95,14 +199,42 @@ def _add_named_frames(model, spec, env, support_of):
         model.addFrame(pin.Frame(f.name, jid, X * _placement(f.xyz, f.rpy, env), pin.FrameType.OP_FRAME))
 
 
-def _from_urdf(spec: RobotSpec, env) -> Reference:
-    from modelgen.spec.urdf import resolve_urdf
-    from pathlib import Path
-    path = resolve_urdf(spec.urdf, Path(spec.source).resolve())
-    full = pin.buildModelFromUrdf(str(path))
+def _parse_urdf(path) -> tuple[pin.Model, dict[str, str]]:
+    """Pinocchio's model of the URDF at ``path``, and {Pinocchio joint name: URDF joint name}.
+
+    URDF lets a joint and a link share a name (z1, so100, anymal do), but Pinocchio's
+    ``buildReducedModel`` then finds two frames of that name and fails: such joints are parsed
+    under a unique name (their mimic references follow), and the caller renames them back.
+    """
+    root = ET.parse(path).getroot()
+    taken = {el.get("name") for el in root.iter() if el.tag in ("link", "joint")}
+    clash = {j.get("name") for j in root.iter("joint")} & {ln.get("name") for ln in root.iter("link")}
+    if not clash:
+        return pin.buildModelFromUrdf(str(path)), {}
+    renamed = {}
+    for name in sorted(clash):
+        alias = f"{name}_joint"
+        while alias in taken:
+            alias += "_"
+        taken.add(alias)
+        renamed[name] = alias
+    for el in root.iter():
+        if el.tag == "joint" and el.get("name") in renamed:
+            el.set("name", renamed[el.get("name")])
+        if el.tag == "mimic" and el.get("joint") in renamed:
+            el.set("joint", renamed[el.get("joint")])
+    model = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
+    return model, {alias: name for name, alias in renamed.items()}
+
+
+def _from_urdf(spec: RobotSpec, env, mimics: dict) -> Reference:
+    full, original = _parse_urdf(_urdf_path(spec))
     chain = {j.name for j in spec.moving_joints}
-    lock = [i for i in range(1, full.njoints) if full.names[i] not in chain]
-    model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
+    lock = [i for i in range(1, full.njoints) if original.get(full.names[i], full.names[i]) not in chain]
+    model = pin.buildReducedModel(full, lock, _lock_configuration(full, spec, mimics, lock, original)) \
+        if lock else full
+    for i, name in enumerate(model.names):  # the URDF's joint names again (getJointId by our names)
+        model.names[i] = original.get(name, name)
     data = model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
     X_root_base = data.oMf[_frame_index(model, spec.base)].copy()

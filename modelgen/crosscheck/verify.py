@@ -3,7 +3,11 @@
 For each kernel the error is max|ours − ref| / max(max|ref|, 1e-6) over all sampled states (a
 relative error on the kernel's own scale). Reduced and drive-space kernels are checked through the chain
 rule against the full reference: M_x = Tᵀ M(Tx + c) T, C_x = Tᵀ C(q, T ẋ) T, G_x = Tᵀ G,
-τ_x = Tᵀ τ, J_x = J T.
+τ_x = Tᵀ τ, J_x = J T. T and c are the reference's own (from the URDF's <mimic> tags and the
+spec's couplings, not the package's REDUCTION_MAP), and so is the actuation map A (T_drive = T A⁻¹):
+a wrong coupling shows as errors of the reduced and drive kernels, and the entries ``REDUCTION_MAP``
+(max |T_pkg − T| + max |c_pkg − c|, inf when the coordinates differ) and ``ACTUATION`` compare the
+package's constants directly.
 """
 
 from __future__ import annotations
@@ -129,12 +133,18 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
     ref = reference_model(spec, env)
     frames = list(pkg.FRAMES)
     coords = [("", np.eye(pkg.NQ), np.zeros(pkg.NQ))]
-    if hasattr(pkg, "NQ_REDUCED"):
-        coords.append(("_reduced", pkg.REDUCTION_MAP, pkg.REDUCTION_OFFSET))
-    if hasattr(pkg, "NQ_DRIVE"):
-        T = getattr(pkg, "REDUCTION_MAP", np.eye(pkg.NQ))
-        c = getattr(pkg, "REDUCTION_OFFSET", np.zeros(pkg.NQ))
-        coords.append(("_drive", T @ np.linalg.inv(pkg.ACTUATION), c))
+    T, c = ref.T, ref.c
+    checks = {"REDUCTION_MAP": _map_error((getattr(pkg, "REDUCTION_MAP", np.eye(pkg.NQ)),
+                                           getattr(pkg, "REDUCTION_OFFSET", np.zeros(pkg.NQ))), (T, c))}
+    if tuple(getattr(pkg, "REDUCED_NAMES", pkg.JOINT_NAMES)) != ref.independent:
+        checks["REDUCTION_MAP"] = np.inf
+    if hasattr(pkg, "NQ_REDUCED") and checks["REDUCTION_MAP"] < np.inf:
+        coords.append(("_reduced", T, c))
+    if ref.A is not None or hasattr(pkg, "NQ_DRIVE"):
+        A_pkg = getattr(pkg, "ACTUATION", None)
+        checks["ACTUATION"] = _map_error((A_pkg,), (ref.A,)) if A_pkg is not None and ref.A is not None else np.inf
+        if checks["ACTUATION"] < np.inf and checks["REDUCTION_MAP"] < np.inf:
+            coords.append(("_drive", T @ np.linalg.inv(ref.A), c))
     errs: dict[str, list] = {}
     for _ in range(n_states):
         for s, T, c in coords:
@@ -153,7 +163,19 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
             for k, (ours, theirs, *scale) in pairs.items():  # an optional third entry: the scale of the terms
                 errs.setdefault(k, []).append((np.max(np.abs(ours - theirs), initial=0.0),
                                                max([np.max(np.abs(theirs), initial=0.0)] + scale)))
-    return {k: max(e for e, _ in v) / max(max(s for _, s in v), SCALE_FLOOR) for k, v in errs.items()}
+    out = {k: max(e for e, _ in v) / max(max(s for _, s in v), SCALE_FLOOR) for k, v in errs.items()}
+    return {**out, **checks}
+
+
+def _map_error(ours: tuple, theirs: tuple) -> float:
+    """Σ max |ours_i − theirs_i| over matching arrays; inf when a shape differs."""
+    total = 0.0
+    for a, b in zip(ours, theirs):
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if a.shape != b.shape:
+            return np.inf
+        total += float(np.max(np.abs(a - b), initial=0.0))
+    return total
 
 
 def failures(errors: dict, tol: float = TOLERANCE) -> dict:

@@ -7,7 +7,6 @@ write a family and list it in :data:`FAMILIES`.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -23,6 +22,7 @@ from modelgen.model.coordinates import CoordinateSet, coordinate_sets
 from modelgen.model.families import dynamics, elastic, extra_kernels, parameter_tables, regressors
 from modelgen.model.symbols import make_symbols
 from modelgen.model.tree import Tree, build_tree
+from modelgen.spec.names import kernel_stem
 from modelgen.spec.types import RobotSpec
 
 FAMILIES = [dynamics.emit, parameter_tables.emit, extra_kernels.emit, elastic.emit, regressors.emit]
@@ -38,8 +38,6 @@ class DerivedModel:
     info: dict = field(default_factory=dict)  # extra manifest entries from families
 
 
-def kernel_stem(frame: str) -> str:
-    return re.sub(r"\W", "_", frame)
 
 
 def derive(spec: RobotSpec, progress=None) -> DerivedModel:
@@ -69,4 +67,8 @@ def derive(spec: RobotSpec, progress=None) -> DerivedModel:
             if constants:  # module-level constants of the package (name -> repr-able value)
                 model.info["constants"] = constants
     model.routines = ctx.routines
+    names = [r.name for r in model.routines]
+    clashes = sorted({n for n in names if names.count(n) > 1})
+    if clashes:  # the spec checks rule this out; a new kernel family must not reintroduce it
+        raise ValueError(f"two kernels would be named {', '.join(clashes)}; rename the frames involved")
     return model

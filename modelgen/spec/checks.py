@@ -4,15 +4,20 @@ coupling and actuation maps. Values with parameters are checked at their default
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 from modelgen.errors import SpecError, did_you_mean
 from modelgen.spec.expr import evaluate
+from modelgen.spec.names import frame_kernel_names
 from modelgen.spec.reader import Reader
 from modelgen.spec.types import Frame, RobotSpec
 
 AXIS_TOL = 1e-6
+MAX_MOVING_JOINTS = 64
+MAX_JOINTS = 1000
+MAX_FRAMES = 1000
 
 
 def check_spec(r: Reader, spec: RobotSpec) -> list[str]:
@@ -23,11 +28,12 @@ def check_spec(r: Reader, spec: RobotSpec) -> list[str]:
     """
     env = dict(spec.parameters)
     warnings: list[str] = []
+    _check_size(r, spec)
     _check_tree(r, spec)
     for i, j in enumerate(spec.joints):
         p = f"joints[{i}]"
         if j.type != "fixed":
-            norm = float(np.linalg.norm(j.axis))
+            norm = math.hypot(*j.axis)  # no overflow warning for huge components
             if norm < AXIS_TOL:
                 r.fail(f"{p}.axis", list(j.axis), "axis must be non-zero")
             if abs(norm - 1.0) > AXIS_TOL:
@@ -51,20 +57,49 @@ def check_spec(r: Reader, spec: RobotSpec) -> list[str]:
                     _check_inertial(r, f"{p}.inertial", inertial, env)
                 except SpecError as exc:
                     warnings.append(f"{r.file}: URDF link '{j.child}': {exc.reason}")
+    _check_moves_mass(r, spec, env)
     _check_couplings(r, spec)
     _check_actuation(r, spec)
     for i, name in enumerate(spec.kinematic_parameters):
         if name not in spec.parameters:
             r.fail(f"kinematic_parameters[{i}]", name,
                    f"not a parameter{did_you_mean(name, spec.parameters)}; declare it under 'parameters'")
+        if name in spec.kinematic_parameters[:i]:
+            r.fail(f"kinematic_parameters[{i}]", name, "listed twice")
     return warnings
 
 
+def _check_moves_mass(r: Reader, spec: RobotSpec, env) -> None:
+    """Every moving joint must move some mass (a link below it with an inertial) or have an armature:
+    otherwise M(q) is singular and forward dynamics undefined."""
+    children: dict[str, list] = {}
+    for j in spec.joints:
+        children.setdefault(j.parent, []).append(j.child)
+    massive: dict[str, bool] = {}
+    for j in reversed(spec.joints):  # parents first in the list: children are decided before parents
+        massive[j.child] = spec.links.get(j.child) is not None or any(massive.get(c, False)
+                                                                      for c in children.get(j.child, ()))
+    for i, j in enumerate(spec.joints):
+        if j.type != "fixed" and not massive[j.child] and not evaluate(j.armature, env) > 0:
+            where = f"URDF joint '{j.name}'" if spec.urdf is not None else f"joint '{j.name}'"
+            r.fail(f"joints[{i}]" if spec.urdf is None else "urdf", j.name if spec.urdf is None else spec.urdf,
+                   f"{where} moves no mass (no link below it has an inertial with mass > 0, and it has no "
+                   "armature): M(q) would be singular; give a link below it an inertial")
+
+
 def with_default_tip(spec: RobotSpec) -> RobotSpec:
-    """Add a frame ``tip`` at the last joint's child link when the spec names none."""
-    if any(f.name == "tip" for f in spec.frames) or not spec.joints:
+    """Add the frame ``tip``: for a URDF spec at ``spec.urdf_tip`` (the first named tip link, see
+    :mod:`modelgen.spec.urdf`); for a hand-written spec that names none (no frame or link ``tip``)
+    at the last joint's child link."""
+    if spec.urdf is not None:
+        link = spec.urdf_tip
+    elif any(f.name == "tip" for f in spec.frames) or not spec.joints:
         return spec
-    tip = Frame("tip", spec.joints[-1].child, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    else:
+        link = spec.joints[-1].child
+    if link is None or "tip" in spec.links:
+        return spec
+    tip = Frame("tip", link, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     return dataclasses.replace(spec, frames=spec.frames + (tip,))
 
 
@@ -99,6 +134,32 @@ def _check_tree(r: Reader, spec: RobotSpec) -> None:
         if f.name in names:
             r.fail(f"frames[{i}].name", f.name, "duplicate frame name (links are frames too)")
         names.add(f.name)
+    _check_kernel_names(r, spec)
+
+
+def _check_size(r: Reader, spec: RobotSpec) -> None:
+    """Bound the derivation: see MAX_MOVING_JOINTS, MAX_JOINTS and MAX_FRAMES."""
+    if len(spec.moving_joints) > MAX_MOVING_JOINTS:
+        r.fail("joints", None, f"{len(spec.moving_joints)} moving joints; at most {MAX_MOVING_JOINTS} are supported")
+    if len(spec.joints) > MAX_JOINTS:
+        r.fail("joints", None, f"{len(spec.joints)} joints; at most {MAX_JOINTS} are supported")
+    if len(spec.links) + len(spec.frames) > MAX_FRAMES:
+        r.fail("frames", None, f"{len(spec.links) + len(spec.frames)} links and frames; at most {MAX_FRAMES}")
+
+
+def _check_kernel_names(r: Reader, spec: RobotSpec) -> None:
+    """Two frames (links included) whose kernels would get the same name are an error."""
+    where = {spec.base: "base"}
+    where.update({j.child: f"joints[{i}].child" for i, j in enumerate(spec.joints)})
+    where.update({f.name: f"frames[{i}].name" for i, f in enumerate(spec.frames)})
+    where.setdefault("tip", "tip" if spec.urdf is not None else "frames")  # the default frame, added later
+    owner: dict[str, str] = {}
+    for frame, path in where.items():
+        for kernel in sorted(frame_kernel_names(frame)):
+            if kernel in owner and owner[kernel] != frame:
+                r.fail(path, frame, f"its kernel {kernel} would have the same name as one of frame "
+                       f"'{owner[kernel]}'; rename one of them")
+            owner[kernel] = frame
 
 
 def _check_inertial(r: Reader, p: str, inertial, env) -> None:

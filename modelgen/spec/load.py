@@ -10,21 +10,21 @@ from modelgen.spec.checks import check_spec, with_default_tip
 from modelgen.spec.expr import Value
 from modelgen.spec.reader import Reader
 from modelgen.spec.types import (JOINT_TYPES, TRANSMISSIONS, Actuation, Coupling, Friction, Frame,
-                                 Inertial, Joint, RobotSpec, Transmission)
+                                 Inertial, Joint, Limits, RobotSpec, Transmission)
 from modelgen.spec.yaml_lines import load_yaml_with_lines
 
 TOP_KEYS = ("name", "description", "parameters", "parameter_sets", "gravity", "base", "joints", "frames", "couplings",
-            "actuation", "kinematic_parameters", "urdf", "tip")
-URDF_KEYS = ("name", "description", "parameters", "parameter_sets", "gravity", "base", "tip", "urdf", "frames",
+            "actuation", "kinematic_parameters", "urdf", "tip", "tips")
+URDF_KEYS = ("name", "description", "parameters", "parameter_sets", "gravity", "base", "tip", "tips", "urdf", "frames",
              "couplings", "actuation", "kinematic_parameters")
 JOINT_KEYS = ("name", "type", "parent", "child", "origin", "axis", "inertial", "friction",
-              "transmission", "armature")
+              "transmission", "armature", "limits")
+LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
 TRANSMISSION_KEYS = {
     "rigid": ("type",),
     "elastic": ("type", "stiffness", "motor_inertia", "motor_damping"),
     "tendon": ("type", "pretension", "backlash", "stiffness", "friction"),
 }
-RESERVED = ("sin", "cos", "sqrt", "tan", "pi", "q", "qd", "qdd", "p")
 
 
 def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
@@ -43,31 +43,40 @@ def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
     if not isinstance(data, dict):
         r.fail("", None, "a spec is a mapping with at least 'name' and 'joints' (or 'urdf')")
     is_urdf = "urdf" in data
-    r.mapping(data, "", URDF_KEYS if is_urdf else TOP_KEYS, ("name", "urdf", "tip") if is_urdf else ("name", "joints"))
-    if not is_urdf and "tip" in data:
-        r.fail("tip", data["tip"], "'tip' selects a chain of a URDF; add a frame named 'tip' instead")
-    name = r.identifier(data["name"], "name")
+    r.mapping(data, "", URDF_KEYS if is_urdf else TOP_KEYS, ("name", "urdf") if is_urdf else ("name", "joints"))
+    for key in ("tip", "tips"):
+        if not is_urdf and key in data:
+            r.fail(key, data[key], f"'{key}' selects chains of a URDF; add a frame named 'tip' instead")
+    name = r.model_name(data["name"], "name")
     r.params = _parameters(r, data.get("parameters", {}))
     parameter_sets = _parameter_sets(r, data.get("parameter_sets", {}))
+    r.parameter_sets = list(parameter_sets.items())
     gravity = r.vector(data.get("gravity", [0.0, 0.0, -9.81]), "gravity", 3)
     if is_urdf:
         from modelgen.spec.urdf import load_urdf_chain
+        for key in ("base", "tip"):
+            if key in data:
+                r.name(data[key], key)
         base_spec = load_urdf_chain(r, data, path)
         joints, links, base = base_spec.joints, base_spec.links, base_spec.base
     else:
         base = r.name(data.get("base", "base"), "base")
         joints, links = _joints(r, data["joints"], base)
     frames = _frames(r, data.get("frames", []))
+    for i, f in enumerate(frames if is_urdf else ()):
+        if f.name == "tip":
+            r.fail(f"frames[{i}].name", f.name, f"in a URDF spec the frame 'tip' is the tip link "
+                   f"'{base_spec.tip}'; name this frame differently")
     spec = RobotSpec(
         name=name, source=shown, sha256=sha, parameters=r.params, gravity=gravity, base=base,
         links=links, joints=joints, frames=frames,
-        couplings=_couplings(r, data.get("couplings", [])),
+        couplings=_couplings(r, data.get("couplings", [])) + (base_spec.couplings if is_urdf else ()),
         actuation=_actuation(r, data["actuation"]) if "actuation" in data else None,
         kinematic_parameters=tuple(r.identifier(x, f"kinematic_parameters[{i}]") for i, x in
                                    enumerate(r.sequence(data.get("kinematic_parameters", []), "kinematic_parameters"))),
-        description=str(data.get("description", "")),
+        description=r.text(data.get("description", ""), "description"),
         urdf=data.get("urdf"), urdf_base=data.get("base") if is_urdf else None,
-        urdf_tip=data.get("tip") if is_urdf else None,
+        urdf_tip=base_spec.tip if is_urdf else None, urdf_tips=base_spec.tips if is_urdf else (),
         parameter_sets=parameter_sets,
     )
     warnings = check_spec(r, spec)
@@ -80,8 +89,6 @@ def _parameters(r: Reader, data) -> dict[str, float]:
     out = {}
     for key, val in data.items():
         r.identifier(key, f"parameters.{key}")
-        if key in RESERVED:
-            r.fail(f"parameters.{key}", None, f"'{key}' is reserved; choose another name")
         out[key] = r.number(val, f"parameters.{key}")
     return out
 
@@ -164,9 +171,30 @@ def _joints(r: Reader, data, base: str) -> tuple[tuple[Joint, ...], dict]:
             friction=_friction(r, jd.get("friction", {}), f"{p}.friction"),
             transmission=_transmission(r, jd["transmission"], f"{p}.transmission") if "transmission" in jd else Transmission(),
             armature=r.value(jd.get("armature", 0.0), f"{p}.armature"),
+            limits=_limits(r, jd["limits"], f"{p}.limits", jtype) if "limits" in jd else Limits(),
         ))
         previous_child = child
     return tuple(joints), links
+
+
+def _limits(r: Reader, data, path: str, jtype: str = "revolute") -> Limits:
+    """``{lower, upper, velocity, effort}``, each optional: numbers or formulas without parameters
+    (``-pi/2``); lower < upper, velocity and effort > 0. A fixed joint has none."""
+    if jtype == "fixed":
+        r.fail(path, data, "a fixed joint has no limits")
+    r.mapping(data, path, LIMIT_KEYS)
+    got = {}
+    for key, v in data.items():
+        value = r.value(v, f"{path}.{key}")
+        if not isinstance(value, float):
+            r.fail(f"{path}.{key}", v, "limits are package constants: a number or a formula without "
+                   "parameters (e.g. -pi/2)")
+        if key in ("velocity", "effort") and not value > 0:
+            r.fail(f"{path}.{key}", value, "must be > 0 (leave it out for no limit)")
+        got[key] = value
+    if "lower" in got and "upper" in got and not got["lower"] < got["upper"]:
+        r.fail(f"{path}.lower", got["lower"], f"must be below upper ({got['upper']:g})")
+    return Limits(**got)
 
 
 def _frames(r: Reader, data) -> tuple[Frame, ...]:
@@ -192,16 +220,25 @@ def _couplings(r: Reader, data) -> tuple[Coupling, ...]:
 
 
 def _actuation(r: Reader, data) -> Actuation:
-    r.mapping(data, "actuation", ("joints", "matrix", "motors", "friction"), ("joints", "matrix"))
+    r.mapping(data, "actuation", ("joints", "matrix", "motors", "friction", "limits"), ("joints", "matrix"))
     joints = tuple(r.name(j, f"actuation.joints[{i}]") for i, j in enumerate(r.sequence(data["joints"], "actuation.joints")))
     n = len(joints)
+    if n == 0:
+        r.fail("actuation.joints", [], "expected at least one actuated joint (or leave 'actuation' out)")
     matrix = r.matrix(data["matrix"], "actuation.matrix", n, n)
     motors = tuple(r.identifier(m, f"actuation.motors[{i}]") for i, m in
                    enumerate(r.sequence(data.get("motors", [f"motor{k + 1}" for k in range(n)]), "actuation.motors")))
     if len(motors) != n:
         r.fail("actuation.motors", list(motors), f"expected {n} motor names, one per actuated joint")
+    for i, m in enumerate(motors):
+        if m in motors[:i]:
+            r.fail(f"actuation.motors[{i}]", m, "duplicate motor name")
     fr = r.sequence(data.get("friction", []), "actuation.friction")
     if fr and len(fr) != n:
         r.fail("actuation.friction", None, f"expected {n} entries, one per motor")
     friction = tuple(_friction(r, f, f"actuation.friction[{i}]") for i, f in enumerate(fr))
-    return Actuation(joints=joints, matrix=matrix, motors=motors, motor_friction=friction)
+    lim = r.sequence(data.get("limits", []), "actuation.limits")
+    if lim and len(lim) != n:
+        r.fail("actuation.limits", None, f"expected {n} entries, one per motor")
+    limits = tuple(_limits(r, x, f"actuation.limits[{i}]") for i, x in enumerate(lim))
+    return Actuation(joints=joints, matrix=matrix, motors=motors, motor_friction=friction, motor_limits=limits)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 
-from modelgen.errors import SpecError, did_you_mean
+from modelgen.errors import SpecError, short, did_you_mean
+from modelgen.spec import names
 from modelgen.spec.expr import Value, parse_expr
 from modelgen.spec.yaml_lines import LineMap
 
@@ -16,6 +17,7 @@ class Reader:
         self.file = file
         self.lines = lines or LineMap()
         self.params: dict[str, float] = {}
+        self.parameter_sets: list[tuple[str, dict[str, float]]] = []  # formulas must be finite at each
 
     def fail(self, path: str, value, reason: str):
         raise SpecError(self.file, self.lines.line(path), path, value, reason)
@@ -25,7 +27,7 @@ class Reader:
             self.fail(path, data, f"expected a mapping with keys {', '.join(allowed)}")
         for key in data:
             if key not in allowed:
-                self.fail(_join(path, key), None, f"unknown key '{key}'{did_you_mean(key, allowed)}; "
+                self.fail(_join(path, key), None, f"unknown key '{short(key)}'{did_you_mean(str(key), allowed)}; "
                           f"allowed: {', '.join(allowed)}")
         for key in required:
             if key not in data:
@@ -38,20 +40,38 @@ class Reader:
         return data
 
     def name(self, data, path: str) -> str:
-        if not isinstance(data, str) or not data.strip() or any(c.isspace() for c in data):
-            self.fail(path, data, "expected a non-empty name without spaces")
-        return data
+        """A joint, link, frame or motor name (see :mod:`modelgen.spec.names`)."""
+        return self._checked(data, path, names.name_problem(data))
 
     def identifier(self, data, path: str) -> str:
-        if not isinstance(data, str) or not data.isidentifier():
-            self.fail(path, data, "expected an identifier (letters, digits, underscore; not starting with a digit)")
+        """A parameter-like name: an ASCII identifier, not a keyword or reserved word."""
+        return self._checked(data, path, names.parameter_name_problem(data))
+
+    def model_name(self, data, path: str) -> str:
+        return self._checked(data, path, names.model_name_problem(data))
+
+    def text(self, data, path: str, limit: int = names.MAX_DESCRIPTION) -> str:
+        """Free text (a description): a string, bounded, without control characters but newline and tab."""
+        if not isinstance(data, str):
+            self.fail(path, data, "expected text (a string)")
+        return self._checked(data, path, names.text_problem(data, limit, newlines=True))
+
+    def _checked(self, data, path: str, problem: str | None) -> str:
+        if problem is not None:
+            self.fail(path, data, problem)
         return data
 
     def number(self, data, path: str) -> float:
-        """A plain number (no parameters allowed)."""
-        if isinstance(data, bool) or not isinstance(data, (int, float)) or not math.isfinite(data):
+        """A plain finite number (no parameters allowed)."""
+        if isinstance(data, bool) or not isinstance(data, (int, float)):
             self.fail(path, data, "expected a finite number")
-        return float(data)
+        try:
+            value = float(data)
+        except OverflowError:
+            value = math.inf
+        if not math.isfinite(value):
+            self.fail(path, data, "expected a finite number")
+        return value
 
     def value(self, data, path: str) -> Value:
         """A number, a parameter name or a formula of parameters."""
@@ -61,7 +81,7 @@ class Reader:
             return self.number(data, path)
         if isinstance(data, str):
             try:
-                return parse_expr(data, self.params)
+                return parse_expr(data, self.params, self.parameter_sets)
             except ValueError as exc:
                 self.fail(path, data, str(exc))
         self.fail(path, data, "expected a number or a parameter formula")

@@ -6,6 +6,7 @@ Every numeric field is a :data:`~modelgen.spec.expr.Value` (a float or a paramet
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from modelgen.spec.expr import Value
@@ -47,6 +48,17 @@ class Transmission:
 
 
 @dataclass(frozen=True)
+class Limits:
+    """Joint (or motor) limits, plain numbers: position ``lower`` < ``upper`` [rad or m], ``velocity``
+    [rad/s or m/s] and ``effort`` [N·m or N] bounds on the magnitude; ±inf where none is given."""
+
+    lower: float = -math.inf
+    upper: float = math.inf
+    velocity: float = math.inf
+    effort: float = math.inf
+
+
+@dataclass(frozen=True)
 class Joint:
     name: str
     type: str
@@ -58,6 +70,7 @@ class Joint:
     friction: Friction = Friction()
     transmission: Transmission = Transmission()
     armature: Value = 0.0
+    limits: Limits = Limits()
 
 
 @dataclass(frozen=True)
@@ -91,6 +104,7 @@ class Actuation:
     matrix: tuple[tuple[float, ...], ...]
     motors: tuple[str, ...]
     motor_friction: tuple[Friction, ...] = ()
+    motor_limits: tuple[Limits, ...] = ()  # per motor (empty: none given)
 
 
 @dataclass(frozen=True)
@@ -112,7 +126,8 @@ class RobotSpec:
     description: str = ""
     urdf: str | None = None
     urdf_base: str | None = None
-    urdf_tip: str | None = None
+    urdf_tip: str | None = None  # the link the frame 'tip' aliases: the first of urdf_tips, else the deepest leaf
+    urdf_tips: tuple[str, ...] = ()  # the tips the spec names (empty: the whole tree below base moves)
     parameter_sets: dict[str, dict[str, float]] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
 

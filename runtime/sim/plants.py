@@ -54,6 +54,23 @@ def make_friction(model, space, p, friction, n):
     raise ValueError(f"friction={friction!r}: expected 'model', None, a Friction or a dict")
 
 
+def command_limits(model, space, saturate, n):
+    """The (n,) command limits of ``saturate`` (see :class:`RigidPlant`), or None when it is False."""
+    if saturate is None or (isinstance(saturate, (bool, np.bool_)) and not saturate):
+        return None
+    if isinstance(saturate, (bool, np.bool_)):
+        name = "TAU_MAX" + {"joint": "", "reduced": "_REDUCED", "drive": "_DRIVE"}[space]
+        limits = getattr(model, name, None)
+        if limits is None:
+            raise ValueError(f"saturate=True: model {model.NAME} has no {name} (regenerate it with modelgen build)")
+    else:
+        limits = saturate
+    u_max = np.array(limits, dtype=float).reshape(-1)
+    if u_max.shape != (n,) or np.any(np.isnan(u_max)) or np.any(u_max < 0):
+        raise ValueError(f"saturate: expected True, False or {n} limits >= 0, got {limits!r}")
+    return u_max
+
+
 class RigidPlant:
     """One rigid robot: M v̇ + C v + G + friction = u + Jᵀ F_contact + tau_ext.
 
@@ -72,12 +89,19 @@ class RigidPlant:
     q0, qd0 : initial state (n,) in ``space``.
     backend : 'auto' | 'c' | 'numpy', see :func:`select_backend` (``self.backend`` says which
         one is used).
+    saturate : False (default: the command acts as given), True (clip each command entry to
+        ±TAU_MAX of ``space``: the package's TAU_MAX, TAU_MAX_REDUCED or TAU_MAX_DRIVE, from the
+        URDF ``<limit effort>`` or the spec's ``limits``; inf where none is given) or an (n,)
+        array of limits [N·m or N]. Only the command u is clipped (not tau_ext, friction or
+        contact forces); ``self.u_max`` holds the limits (None when off). Position and velocity
+        limits (Q_MIN, Q_MAX, QD_MAX) are not enforced: the joints move past them freely.
     """
 
     def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
                  contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None,
-                 backend="auto"):
+                 backend="auto", saturate=False):
         k = bind_kernels(self, model, space, p, backend)
+        self.u_max = command_limits(model, space, saturate, self.n)
         self._fd = _checked_fd(k["fd"], self._M, self._tau, self.n, self.p)
         self.gravity, self.frame, self.contact = bool(gravity), frame, contact
         self.friction = make_friction(model, space, self.p, friction, self.n)
@@ -115,6 +139,8 @@ class RigidPlant:
 
     def applied(self, x, v, u):
         """Generalized applied force u + tau_ext + Jᵀ F (n,) [N·m], no friction, no C v + G."""
+        if self.u_max is not None:
+            u = np.clip(u, -self.u_max, self.u_max)
         a = u + self.tau_ext if self._has_ext else np.asarray(u, dtype=float)
         if self.contact is not None:
             a = a + self._contact_force(x, v)[0]
