@@ -155,10 +155,6 @@ CORPUS: dict[str, Entry] = {
 # Failures found by the corpus and owned elsewhere (docs/corpus.md, "Failures"); strict: an entry
 # that starts passing fails until it is taken off this list.
 KNOWN_FAILURES = {
-    "anymal_c_leg": "crosscheck: pin.buildReducedModel raises 'Several frames match the filter' when a link and a "
-                    "joint share a name (link and joint LF_HAA, ...), so the reference of any chain cannot be built",
-    "b1_z1_leg_arm": "crosscheck: pin.buildReducedModel raises 'Several frames match the filter' (link and fixed joint "
-                     "gripperStator share the name)",
     "bolt_leg": "URDF reader: a link with mass 0 but a rotational inertia (bolt's FL_FOOT, FR_FOOT) is dropped; "
                 "Pinocchio keeps the inertia: M differs by 1.5e-4 (relative)",
 }
@@ -375,17 +371,20 @@ def _rank_with_gap(W: np.ndarray) -> tuple[int, np.ndarray]:
 
 def _pinocchio_regressor(ref, T, c, states):
     """Stacked Tᵀ [computeJointTorqueRegressor | damping q̇ columns | friction sign(q̇) columns]: the
-    URDF's own parameters, one column per body and per declared friction term."""
+    URDF's own parameters, 10 columns per body and one per declared friction term. A body without
+    inertia (a massless link between two joints, e.g. human.urdf's hip X, Y, Z) has no parameters
+    in the model: its columns, which Pinocchio keeps, are left out."""
     m, d, P = ref.model, ref.model.createData(), ref.perm
     nv = m.nv
     damping, friction = np.asarray(m.damping)[P], np.asarray(m.friction)[P]
+    massive = np.concatenate([[np.any(m.inertias[j].toDynamicParameters() != 0)] * 10 for j in range(1, m.njoints)])
     rows = []
     for x, xd, xdd in states:
         q, qd, qdd = T @ x + c, T @ xd, T @ xdd
         Y = np.reshape(pin.computeJointTorqueRegressor(m, d, ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)), (nv, -1))[P]
         extra = [np.eye(len(q))[:, k] * qd[k] for k in np.flatnonzero(damping)]
         extra += [np.eye(len(q))[:, k] * np.sign(qd[k]) for k in np.flatnonzero(friction)]
-        rows.append(T.T @ np.column_stack([Y] + extra))
+        rows.append(T.T @ np.column_stack([Y[:, massive]] + extra))
     return np.concatenate(rows)
 
 
@@ -410,6 +409,8 @@ def test_base_parameters_are_a_base(corpus, name):
         report = (f"{s or 'joint'}: {nb} base parameters, rank of Yd {r_ours}, of Pinocchio's regressor {r_pin}; "
                   f"singular values at the cut, Yd {s_ours[max(r_ours - 2, 0):r_ours + 2]}, "
                   f"Pinocchio {s_pin[max(r_pin - 2, 0):r_pin + 2]}; Yd_base smallest {sb[-1] / sb[0]:.1e}")
-        assert s_pin[r_pin - 1] > 1e-6 and (r_pin == s_pin.size or s_pin[r_pin] < 1e-10), report  # a clear gap
+        # a clear gap: the URDFs' 12-digit π (3.14159265359) leaves singular values of ~1e-10 in
+        # Pinocchio's regressor (kinova); the model snaps those right angles exactly
+        assert s_pin[r_pin - 1] > 1e-6 and (r_pin == s_pin.size or s_pin[r_pin] < 1e-9), report
         assert nb == r_pin == r_ours, report
         assert sb[-1] > 1e-6 * sb[0], report  # full column rank

@@ -4,7 +4,6 @@ JSON and Markdown only escaped; the package imports, compiles and keeps the text
 from __future__ import annotations
 
 import ast
-import importlib.util
 import json
 import subprocess
 import sys
@@ -15,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from modelgen.build import build
+from modelgen.build import build, import_staged
 from modelgen.codegen.c_runtime import find_compiler
 from modelgen.codegen.text import c_comment, c_string, markdown, py_docstring
 from modelgen.show import show
@@ -59,16 +58,6 @@ actuation:
 """
 
 
-def _import(folder: Path, name: str):
-    """Import ``folder/<name>`` as a fresh top-level package named after the folder."""
-    top = f"_safety_{abs(hash(str(folder)))}"
-    spec = importlib.util.spec_from_file_location(top, folder / "__init__.py", submodule_search_locations=[str(folder)])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[top] = module
-    spec.loader.exec_module(module)
-    return importlib.import_module(f"{top}.{name}")
-
-
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory):
     base = tmp_path_factory.mktemp("safety")
@@ -89,7 +78,7 @@ def _ran(marker: Path) -> list[str]:
 def test_hostile_text_builds_passes_the_gate_and_runs_nothing(hostile):
     spec, out, marker, res = hostile
     assert res.built == ["hostile"], res.failed
-    pkg = _import(out, "hostile")
+    pkg = import_staged(out, "hostile")
     assert _ran(marker) == []
     assert _payload(marker, "description") in pkg.__doc__  # kept verbatim, only escaped
     assert str(spec.parent) in pkg.__doc__ or spec.name in pkg.__doc__
@@ -113,7 +102,7 @@ def test_hostile_text_c_compiles_strictly_and_agrees(hostile):
     strict = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-Wcomment", "-Wtrigraphs", "-trigraphs"]
     for src in ("hostile.c", "example.c"):
         subprocess.run(cc + strict + ["-c", src, "-o", "/dev/null"], cwd=folder, check=True, capture_output=True)
-    pkg = _import(out, "hostile")
+    pkg = import_staged(out, "hostile")
     frame = next(f for f in pkg.FRAMES if f.startswith("nframe"))
     q = np.array([0.3, -0.2])
     np.testing.assert_allclose(pkg.c_backend.jacobian(q, frame=frame), pkg.jacobian(q, frame=frame), atol=1e-12)
@@ -209,7 +198,7 @@ def pendulum(tmp_path_factory):
     (folder / "pendulum.yaml").write_text(ONE_DOF)
     res = build([folder / "pendulum.yaml"], folder / "g", verify=False, compile_c=True, log=lambda m: None)
     assert res.built == ["pendulum"], res.failed
-    return _import(folder / "g", "pendulum")
+    return import_staged(folder / "g", "pendulum")
 
 
 @pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
@@ -225,3 +214,10 @@ def test_numpy_and_c_backends_reject_the_same_inputs(pendulum, value, error):
             backend.M(value)
     for ok in ([0.3], np.array([0.3]), np.array([1]), np.array([[0.3], [0.1]], dtype=np.float32)):
         np.testing.assert_allclose(pkg.c_backend.M(ok), pkg.M(ok), rtol=1e-12)
+
+
+@pytest.mark.parametrize("states", ["0", "-3", "many"])
+def test_verify_needs_at_least_one_state(states):
+    r = subprocess.run([sys.executable, "-m", "modelgen", "verify", "specs/seed003_planar_arm.yaml", "--states", states],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and "--states" in r.stderr and "Traceback" not in r.stderr

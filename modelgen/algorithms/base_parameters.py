@@ -29,6 +29,7 @@ import numpy as np
 TOL_DEPENDENT = 1e-8  # residual (unit-norm column) below which a column is in the span of the kept ones
 RANK_RTOL = 1e-10  # singular values below RANK_RTOL·s_max (unit-norm columns) are round-off
 ZERO_RTOL = 1e-12  # a column with norm ≤ ZERO_RTOL × the largest column norm is zero (round-off)
+WEAK_RTOL = 1e-6  # columns below WEAK_RTOL × the largest norm join the greedy basis after the others
 
 
 def numerical_rank(W: np.ndarray) -> int:
@@ -75,11 +76,18 @@ class BaseParameters:
 
 
 def independent_columns(W: np.ndarray, tol: float = TOL_DEPENDENT) -> list[int]:
-    """Left-to-right greedy column basis of W (relative residual > tol keeps a column)."""
+    """Left-to-right greedy column basis of W (relative residual > tol keeps a column), in column order.
+
+    Weakly excited columns (norm below WEAK_RTOL × the largest) are offered last: kept before the
+    columns they nearly duplicate, they would carry those in K with huge coefficients that amplify
+    their round-off (a joint axis 1.9e-4 off a link axis: Ixx at 4e-8 standing for Iyy and Izz,
+    K ~ 3e7)."""
+    norms = np.linalg.norm(W, axis=0)
+    weak = norms < WEAK_RTOL * norms.max() if norms.size else np.zeros(0, dtype=bool)
     W = _normalized(W)
     keep: list[int] = []
     Q = np.zeros((W.shape[0], 0))
-    for j in range(W.shape[1]):
+    for j in [j for j in range(W.shape[1]) if not weak[j]] + [j for j in range(W.shape[1]) if weak[j]]:
         c = W[:, j]
         if not c.any():
             continue
@@ -88,7 +96,7 @@ def independent_columns(W: np.ndarray, tol: float = TOL_DEPENDENT) -> list[int]:
         if np.linalg.norm(r) > tol:
             keep.append(j)
             Q = np.column_stack([Q, r / np.linalg.norm(r)])
-    return keep
+    return sorted(keep)
 
 
 def _normalized(W: np.ndarray) -> np.ndarray:
