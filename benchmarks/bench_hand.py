@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -38,9 +39,10 @@ LOG_LINE = re.compile(r"derived in ([\d.]+) s, verified in ([\d.]+) s; C compile
 
 def cold_build(out: Path) -> tuple[float, dict]:
     """Wall time of one ``modelgen build`` of the hand into the fresh folder ``out``, and the split it logs."""
+    env = {**os.environ, "MODELGEN_CACHE": str(out.parent / f"{out.name}-cache")}  # no C library from earlier runs
     t = time.perf_counter()
     run = subprocess.run([sys.executable, "-m", "modelgen", "build", str(SPEC), "--out", str(out)], cwd=ROOT,
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t
     if run.returncode != 0:
         sys.exit(f"build failed:\n{run.stdout}\n{run.stderr}")
@@ -111,7 +113,8 @@ def speed(tmp: Path) -> int:
             continue
         ratio = float(row[5].strip().rstrip("×"))
         ok = ratio >= TARGET_RATIO
-        print(f"{ours_k:>28} vs {theirs:<5} {ratio:5.1f}×  (target ≥ {TARGET_RATIO:g}×: {'met' if ok else 'MISSED'})")
+        verdict = "met" if ok else "MISSED"
+        print(f"{ours_k:>28} vs {theirs:<5} {ratio:5.1f}×  (target ≥ {TARGET_RATIO:g}×: {verdict})")
         if not ok:
             missed.append(f"{ours_k} {ratio:.1f}×")
     if missed:
@@ -131,13 +134,14 @@ def main(argv: list[str]) -> int:
             wall, split = cold_build(out)
             walls.append(wall)
             splits.append(split)
-            print(f"cold build {k + 1}: {wall:5.1f} s  (derive {split.get('derive_s', float('nan')):.1f} s, "
-                  f"C compile {split.get('compile_s', float('nan')):.1f} s, gate {split.get('verify_s', float('nan')):.1f} s)",
+            d, cc, g = (split.get(key, float("nan")) for key in ("derive_s", "compile_s", "verify_s"))
+            print(f"cold build {k + 1}: {wall:5.1f} s  (derive {d:.1f} s, C compile {cc:.1f} s, gate {g:.1f} s)",
                   flush=True)
         best = min(walls)
         print(f"allegro_hand cold build: best {best:.1f} s, worst {max(walls):.1f} s of {len(walls)} "
               f"(target < {TARGET_BUILD_S:g} s: {'met' if max(walls) < TARGET_BUILD_S else 'MISSED'})")
-        print("largest kernels (ops): " + ", ".join(f"{n} {o}" for n, o in largest_kernels(Path(tmp) / "out0" / "allegro_hand")))
+        big = largest_kernels(Path(tmp) / "out0" / "allegro_hand")
+        print("largest kernels (ops): " + ", ".join(f"{n} {o}" for n, o in big))
         if args.no_speed:
             return 0
         return speed(Path(tmp))

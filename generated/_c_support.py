@@ -190,19 +190,17 @@ class Library:
 _F8 = np.dtype(np.float64)
 
 
-def evaluate(single, batch, shape, args):
+def evaluate(single, batch, shape, args, check):
     """General path of a C-backed function: ``args`` = ((value, size, name), ...).
 
-    Converts to contiguous float64, checks the last dimension, broadcasts the leading
-    dimensions; one state calls ``single``, more call ``batch`` (an input without leading
-    dimensions is shared with step 0).
+    ``check(value, size, name)`` is the NumPy package's argument check (``_support.real_array``),
+    so both backends accept and reject the same inputs; the checked arrays are made contiguous
+    float64 and their leading dimensions broadcast; one state calls ``single``, more call
+    ``batch`` (an input without leading dimensions is shared with step 0).
     """
     arrays, single_state = [], True
     for v, n, name in args:
-        a = np.ascontiguousarray(v, dtype=_F8)
-        if a.ndim == 0 or a.shape[-1] != n:
-            got = "a scalar" if a.ndim == 0 else a.shape[-1]
-            raise ValueError(f"{name}: expected last dimension {n}, got {got} (shape {a.shape})")
+        a = np.ascontiguousarray(check(v, n, name), dtype=_F8)
         arrays.append(a)
         single_state = single_state and a.ndim == 1
     if single_state:

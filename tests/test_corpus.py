@@ -22,8 +22,10 @@ incremental: spec, URDF and generator hashes); the checks always run. Per entry:
 - base parameters: Yd_base has full column rank, and its width is the numerical rank of Yd and of
   Pinocchio's computeJointTorqueRegressor (plus the URDF friction columns), with a gap around the cut.
 
-By default the large whole trees (``default=False``) are left out; every URDF is still covered as a
-tree or a chain. ``MODELGEN_CORPUS=all`` runs every entry, ``MODELGEN_CORPUS=name,name`` the named ones.
+Every entry runs by default (5.3 to 6 minutes cold on 2 cores, most of it the build; a second
+run with the cache warm takes about a minute). ``MODELGEN_CORPUS=quick`` leaves out the large whole
+trees (``large=True``: each of those robots is still covered as a chain), ``MODELGEN_CORPUS=name,name``
+runs the named entries.
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ pytestmark = pytest.mark.corpus
 class Entry:
     urdf: str  # below example-robot-data's robots/ folder
     tips: tuple[str, ...] = ()  # () = the whole tree below the URDF root
-    default: bool = True  # run without MODELGEN_CORPUS=all
+    large: bool = False  # a large whole tree: left out by MODELGEN_CORPUS=quick
     c: bool = False  # compile the C kernels and gate them too (small models only: the compiler is the cost)
 
 
@@ -60,8 +62,10 @@ ERD = {  # URDF paths
     "alex_nub": "alex_description/urdf/alex_nub_hands.urdf",
     "alex_sake": "alex_description/urdf/alex_sake_hands.urdf",
     "baxter": "baxter_description/urdf/baxter.urdf",
+    "panda": "panda_description/urdf/panda.urdf",
     "panda_collision": "panda_description/urdf/panda_collision.urdf",
     "so101": "so_arm_description/urdf/so101.urdf",
+    "talos_left_arm": "talos_data/robots/talos_left_arm.urdf",
     "talos_reduced": "talos_data/robots/talos_reduced.urdf",
     "tiago": "tiago_description/robots/tiago.urdf",
     "tiago_no_hand": "tiago_description/robots/tiago_no_hand.urdf",
@@ -75,27 +79,30 @@ CORPUS: dict[str, Entry] = {
     "allegro_left_tree": Entry(ERD["allegro_l"]),
     "allegro_left_index": Entry(ERD["allegro_l"], ("link_3.0_tip",), c=True),
     "asr_twodof_tree": Entry("asr_twodof_description/urdf/TwoDofs.urdf", c=True),
-    "baxter_tree": Entry(ERD["baxter"], default=False),
-    "baxter_left_gripper": Entry(ERD["baxter"], ("l_gripper_r_finger_tip",)),
+    "baxter_tree": Entry(ERD["baxter"], large=True),
+    "baxter_left_gripper": Entry(ERD["baxter"], ("l_gripper_l_finger_tip",)),
     "double_pendulum_tree": Entry("double_pendulum_description/urdf/double_pendulum.urdf", c=True),
-    "double_pendulum_continuous_tree": Entry("double_pendulum_description/urdf/double_pendulum_continuous.urdf", c=True),
+    "double_pendulum_continuous_tree": Entry("double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+                                             c=True),
     "double_pendulum_simple_tree": Entry("double_pendulum_description/urdf/double_pendulum_simple.urdf", c=True),
     "finger_edu_tree": Entry("finger_edu_description/robots/finger_edu.urdf", c=True),
     "kinova_tree": Entry("kinova_description/robots/kinova.urdf"),
-    "panda_tree": Entry("panda_description/urdf/panda.urdf"),
+    "panda_tree": Entry(ERD["panda"]),
+    "panda_arm": Entry(ERD["panda"], ("panda_hand_tcp",)),
     "panda_collision_tree": Entry(ERD["panda_collision"]),
     "panda_collision_arm": Entry(ERD["panda_collision"], ("panda_hand_tcp",)),
-    "talos_left_arm_tree": Entry("talos_data/robots/talos_left_arm.urdf"),
+    "talos_left_arm_tree": Entry(ERD["talos_left_arm"]),
+    "talos_left_arm_fingertip": Entry(ERD["talos_left_arm"], ("gripper_left_fingertip_1_link",)),
     "tiago_no_hand_tree": Entry(ERD["tiago_no_hand"]),
     "tiago_no_hand_arm": Entry(ERD["tiago_no_hand"], ("wrist_ft_tool_link",)),
-    "tiago_tree": Entry(ERD["tiago"], default=False),
+    "tiago_tree": Entry(ERD["tiago"], large=True),
     "tiago_index": Entry(ERD["tiago"], ("hand_index_flex_3_link",)),
     "tiago_dual_left_arm": Entry("tiago_description/robots/tiago_dual.urdf", ("hand_left_tool_link",)),
-    "tiago_pro_tree": Entry(ERD["tiago_pro"], default=False),
+    "tiago_pro_tree": Entry(ERD["tiago_pro"], large=True),
     "tiago_pro_left_gripper": Entry(ERD["tiago_pro"], ("gripper_left_fingertip_left_link",)),
-    "alex_nub_hands_tree": Entry(ERD["alex_nub"], default=False),
+    "alex_nub_hands_tree": Entry(ERD["alex_nub"], large=True),
     "alex_nub_hands_left_arm": Entry(ERD["alex_nub"], ("leftNub",)),
-    "alex_sake_hands_tree": Entry(ERD["alex_sake"], default=False),
+    "alex_sake_hands_tree": Entry(ERD["alex_sake"], large=True),
     "alex_sake_hands_left_gripper": Entry(ERD["alex_sake"], ("LeftSakeFingerTip1",)),
     "ur3_robot_tree": Entry("ur_description/urdf/ur3_robot.urdf"),
     "ur3_joint_limited_tree": Entry("ur_description/urdf/ur3_joint_limited_robot.urdf"),
@@ -130,7 +137,7 @@ CORPUS: dict[str, Entry] = {
     "talos_reduced_leg_arm": Entry(ERD["talos_reduced"], ("left_sole_link", "gripper_left_motor_double_link")),
     "talos_reduced_box_leg": Entry("talos_data/robots/talos_reduced_box.urdf", ("right_sole_link",)),
     "talos_reduced_corrected_leg": Entry("talos_data/robots/talos_reduced_corrected.urdf", ("left_sole_link",)),
-    "talos_full_v2_gripper": Entry("talos_data/robots/talos_full_v2.urdf", ("gripper_left_fingertip_1_link",)),
+    "talos_full_v2_gripper": Entry("talos_data/robots/talos_full_v2.urdf", ("gripper_left_motor_double_link",)),
     "talos_full_v2_box_leg": Entry("talos_data/robots/talos_full_v2_box.urdf", ("left_sole_link",)),
     "icub_leg_arm": Entry("icub_description/robots/icub.urdf", ("l_sole", "l_gripper")),
     "icub_reduced_leg": Entry("icub_description/robots/icub_reduced.urdf", ("r_sole",)),
@@ -140,7 +147,8 @@ CORPUS: dict[str, Entry] = {
     "simple_humanoid_leg_arm": Entry("simple_humanoid_description/urdf/simple_humanoid.urdf", ("r_ankle", "r_wrist")),
     "simple_humanoid_classical_leg": Entry("simple_humanoid_description/urdf/simple_humanoid_classical.urdf",
                                            ("l_ankle",)),
-    "g1_29dof_leg_arm": Entry("g1_description/urdf/g1_29dof_rev_1_0.urdf", ("left_ankle_roll_link", "left_rubber_hand")),
+    "g1_29dof_leg_arm": Entry("g1_description/urdf/g1_29dof_rev_1_0.urdf",
+                              ("left_ankle_roll_link", "left_rubber_hand")),
     "g1_29dof_with_hand_thumb": Entry("g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf",
                                       ("left_hand_thumb_2_link",)),
     "human_leg_arm": Entry("human_description/robots/human.urdf", ("left_foot", "left_hand")),
@@ -154,10 +162,7 @@ CORPUS: dict[str, Entry] = {
 
 # Failures found by the corpus and owned elsewhere (docs/corpus.md, "Failures"); strict: an entry
 # that starts passing fails until it is taken off this list.
-KNOWN_FAILURES = {
-    "bolt_leg": "URDF reader: a link with mass 0 but a rotational inertia (bolt's FL_FOOT, FR_FOOT) is dropped; "
-                "Pinocchio keeps the inertia: M differs by 1.5e-4 (relative)",
-}
+KNOWN_FAILURES: dict[str, str] = {}  # name -> why it fails (strict xfail: fixed ones must be removed)
 
 REL = 1e-9  # regressor identities, relative to the torque's scale
 ZERO_COLUMN = 1e-10  # a regressor column at or below this (relative to the largest) is round-off
@@ -166,15 +171,15 @@ RANK_CUT = 1e-8  # singular values of the unit-column regressor at or below this
 
 def _selected() -> list[str]:
     choice = os.environ.get("MODELGEN_CORPUS", "").strip()
-    if choice == "all":
+    if choice in ("", "all"):
         return list(CORPUS)
-    if choice:
-        names = [n.strip() for n in choice.split(",") if n.strip()]
-        unknown = [n for n in names if n not in CORPUS]
-        if unknown:
-            raise pytest.UsageError(f"MODELGEN_CORPUS: unknown entries {unknown}; known: {', '.join(CORPUS)}")
-        return names
-    return [n for n, e in CORPUS.items() if e.default]
+    if choice == "quick":
+        return [n for n, e in CORPUS.items() if not e.large]
+    names = [n.strip() for n in choice.split(",") if n.strip()]
+    unknown = [n for n in names if n not in CORPUS]
+    if unknown:
+        raise pytest.UsageError(f"MODELGEN_CORPUS: unknown entries {unknown}; known: {', '.join(CORPUS)}")
+    return names
 
 
 SELECTED = _selected()
@@ -209,7 +214,7 @@ class Corpus:
 @pytest.fixture(scope="session")
 def corpus(request, tmp_path_factory) -> Corpus:
     """Every selected entry built once (gate on), into pytest's cache when there is one."""
-    cache = request.config.cache
+    cache = getattr(request.config, "cache", None)  # None with -p no:cacheprovider
     root = cache.mkdir("modelgen_corpus") if cache is not None else tmp_path_factory.mktemp("corpus")
     (root / "specs").mkdir(exist_ok=True)
     specs = {}
@@ -321,7 +326,8 @@ def _coordinate_sets(pkg, ref):
 
 
 def _pin_terms(ref, q, qd, qdd):
-    """Pinocchio's M, C, G, rnea and the URDF friction damping∘q̇ + friction∘sign(q̇), in our order."""
+    """Pinocchio's M, C, G and rnea in our joint order, and the URDF friction as a function of the
+    reference rate: friction(v) = damping∘v + friction∘sign(q̇)."""
     m, d, P = ref.model, ref.model.createData(), ref.perm
     nv = m.nv
     qp, vp = ref.q_pin(q), ref.v_pin(qd)
@@ -330,8 +336,8 @@ def _pin_terms(ref, q, qd, qdd):
     C = np.array(pin.computeCoriolisMatrix(m, d, qp, vp)).reshape(nv, nv)[np.ix_(P, P)]
     G = np.array(pin.computeGeneralizedGravity(m, d, qp)).reshape(nv)[P]
     tau = np.array(pin.rnea(m, d, qp, vp, ref.v_pin(qdd))).reshape(nv)[P]
-    fric = np.asarray(m.damping)[P] * qd + np.asarray(m.friction)[P] * np.sign(qd)
-    return M, C, G, tau, fric
+    damping, coulomb = np.asarray(m.damping)[P], np.asarray(m.friction)[P]
+    return M, C, G, tau, lambda v: damping * v + coulomb * np.sign(qd)
 
 
 @pytest.mark.parametrize("name", _params())
@@ -346,18 +352,19 @@ def test_regressors_against_pinocchio(corpus, name):
         Yd, Yb, Yg = (getattr(pkg, f"{k}{s}") for k in ("Yd", "Yd_base", "Yg"))
         th, thb, thg = (getattr(pkg, f"{k}{s}")() for k in ("theta_d", "theta_base", "theta_g"))
         for _ in range(3):
-            x, xd, xdr, xdd = rng.uniform(-np.pi, np.pi, (4, n))
-            q, qd, qdr, qdd = T @ x + c, T @ xd, T @ xdr, T @ xdd
-            M, C, G, tau, fric = _pin_terms(ref, q, qd, qdd)
-            fric_r = np.asarray(ref.model.damping)[ref.perm] * qdr + np.asarray(ref.model.friction)[ref.perm] * np.sign(qd)
-            cases = {"Yd(q, qd, qd, qdd) vs rnea": (Yd(x, xd, xd, xdd) @ th, T.T @ (tau + fric)),
-                     "Yd_base(q, qd, qd, qdd) vs rnea": (Yb(x, xd, xd, xdd) @ thb, T.T @ (tau + fric)),
-                     "Yd vs M qddr + C qdr + G": (Yd(x, xd, xdr, xdd) @ th, T.T @ (M @ qdd + C @ qdr + G + fric_r)),
-                     "Yd_base vs M qddr + C qdr + G": (Yb(x, xd, xdr, xdd) @ thb, T.T @ (M @ qdd + C @ qdr + G + fric_r)),
+            x, xd, xdr, xddr = rng.uniform(-np.pi, np.pi, (4, n))
+            q, qd, qdr, qddr = T @ x + c, T @ xd, T @ xdr, T @ xddr
+            M, C, G, tau, friction = _pin_terms(ref, q, qd, qddr)
+            rnea = T.T @ (tau + friction(qd))
+            slotine_li = T.T @ (M @ qddr + C @ qdr + G + friction(qdr))
+            cases = {"Yd(q, qd, qd, qdd) vs rnea": (Yd(x, xd, xd, xddr) @ th, rnea),
+                     "Yd_base(q, qd, qd, qdd) vs rnea": (Yb(x, xd, xd, xddr) @ thb, rnea),
+                     "Yd vs M qddr + C qdr + G": (Yd(x, xd, xdr, xddr) @ th, slotine_li),
+                     "Yd_base vs M qddr + C qdr + G": (Yb(x, xd, xdr, xddr) @ thb, slotine_li),
                      "Yg vs G": (Yg(x) @ thg, T.T @ G)}
             for what, (ours, theirs) in cases.items():
-                scale = max(np.max(np.abs(theirs)), 1e-6)
-                assert np.max(np.abs(ours - theirs)) <= REL * scale, (s, what, np.max(np.abs(ours - theirs)) / scale)
+                err = np.max(np.abs(ours - theirs)) / max(np.max(np.abs(theirs)), 1e-6)
+                assert err <= REL, (s, what, err)
 
 
 def _rank_with_gap(W: np.ndarray) -> tuple[int, np.ndarray]:

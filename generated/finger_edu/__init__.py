@@ -24,6 +24,15 @@ P0.flags.writeable = False
 PARAMETER_SETS = {}
 FRAMES = ('base_link', 'finger_base_link', 'finger_lower_link', 'finger_middle_link', 'finger_tip_link', 'finger_upper_link', 'tip')
 GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
+# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+Q_MIN = _np.array([-1.57079632679, -1.57079632679, -3.14159265359])
+Q_MIN.flags.writeable = False
+Q_MAX = _np.array([1.57079632679, 1.57079632679, 3.14159265359])
+Q_MAX.flags.writeable = False
+QD_MAX = _np.array([1000.0, 1000.0, 1000.0])
+QD_MAX.flags.writeable = False
+TAU_MAX = _np.array([1000.0, 1000.0, 1000.0])
+TAU_MAX.flags.writeable = False
 THETA_D_NAMES = ('finger_upper_link.m', 'finger_upper_link.mcx', 'finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_upper_link.Ixx', 'finger_upper_link.Ixy', 'finger_upper_link.Iyy', 'finger_upper_link.Ixz', 'finger_upper_link.Iyz', 'finger_upper_link.Izz', 'finger_middle_link.m', 'finger_middle_link.mcx', 'finger_middle_link.mcy', 'finger_middle_link.mcz', 'finger_middle_link.Ixx', 'finger_middle_link.Ixy', 'finger_middle_link.Iyy', 'finger_middle_link.Ixz', 'finger_middle_link.Iyz', 'finger_middle_link.Izz', 'finger_lower_link.m', 'finger_lower_link.mcx', 'finger_lower_link.mcy', 'finger_lower_link.mcz', 'finger_lower_link.Ixx', 'finger_lower_link.Ixy', 'finger_lower_link.Iyy', 'finger_lower_link.Ixz', 'finger_lower_link.Iyz', 'finger_lower_link.Izz')
 THETA_BASE_NAMES = ('finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_upper_link.Ixx', 'finger_middle_link.mcx', 'finger_middle_link.mcz', 'finger_middle_link.Ixx', 'finger_middle_link.Ixy', 'finger_middle_link.Iyy', 'finger_middle_link.Ixz', 'finger_middle_link.Iyz', 'finger_lower_link.mcx', 'finger_lower_link.mcz', 'finger_lower_link.Ixx', 'finger_lower_link.Ixy', 'finger_lower_link.Iyy', 'finger_lower_link.Ixz', 'finger_lower_link.Iyz')
 THETA_G_NAMES = ('finger_upper_link.m', 'finger_upper_link.mcx', 'finger_upper_link.mcy', 'finger_upper_link.mcz', 'finger_middle_link.m', 'finger_middle_link.mcx', 'finger_middle_link.mcy', 'finger_middle_link.mcz', 'finger_lower_link.m', 'finger_lower_link.mcx', 'finger_lower_link.mcy', 'finger_lower_link.mcz')

@@ -24,8 +24,17 @@ P0.flags.writeable = False
 PARAMETER_SETS = {}
 FRAMES = ('panda_hand', 'panda_hand_tcp', 'panda_leftfinger', 'panda_link0', 'panda_link1', 'panda_link2', 'panda_link3', 'panda_link4', 'panda_link5', 'panda_link6', 'panda_link7', 'panda_link8', 'panda_rightfinger', 'tip')
 GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
+# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+Q_MIN = _np.array([-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
+Q_MIN.flags.writeable = False
+Q_MAX = _np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
+Q_MAX.flags.writeable = False
+QD_MAX = _np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+QD_MAX.flags.writeable = False
+TAU_MAX = _np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+TAU_MAX.flags.writeable = False
 THETA_D_NAMES = ('panda_link1.m', 'panda_link1.mcx', 'panda_link1.mcy', 'panda_link1.mcz', 'panda_link1.Ixx', 'panda_link1.Ixy', 'panda_link1.Iyy', 'panda_link1.Ixz', 'panda_link1.Iyz', 'panda_link1.Izz', 'panda_link2.m', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link2.Ixx', 'panda_link2.Ixy', 'panda_link2.Iyy', 'panda_link2.Ixz', 'panda_link2.Iyz', 'panda_link2.Izz', 'panda_link3.m', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.mcz', 'panda_link3.Ixx', 'panda_link3.Ixy', 'panda_link3.Iyy', 'panda_link3.Ixz', 'panda_link3.Iyz', 'panda_link3.Izz', 'panda_link4.m', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.mcz', 'panda_link4.Ixx', 'panda_link4.Ixy', 'panda_link4.Iyy', 'panda_link4.Ixz', 'panda_link4.Iyz', 'panda_link4.Izz', 'panda_link5.m', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.mcz', 'panda_link5.Ixx', 'panda_link5.Ixy', 'panda_link5.Iyy', 'panda_link5.Ixz', 'panda_link5.Iyz', 'panda_link5.Izz', 'panda_link6.m', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.mcz', 'panda_link6.Ixx', 'panda_link6.Ixy', 'panda_link6.Iyy', 'panda_link6.Ixz', 'panda_link6.Iyz', 'panda_link6.Izz', 'panda_link7.m', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.mcz', 'panda_link7.Ixx', 'panda_link7.Ixy', 'panda_link7.Iyy', 'panda_link7.Ixz', 'panda_link7.Iyz', 'panda_link7.Izz', 'panda_joint1.viscous', 'panda_joint2.viscous', 'panda_joint3.viscous', 'panda_joint4.viscous', 'panda_joint5.viscous', 'panda_joint6.viscous', 'panda_joint7.viscous')
-THETA_BASE_NAMES = ('panda_link1.Izz', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link2.Ixx', 'panda_link2.Ixy', 'panda_link2.Ixz', 'panda_link2.Iyz', 'panda_link2.Izz', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.Ixx', 'panda_link3.Ixy', 'panda_link3.Ixz', 'panda_link3.Iyz', 'panda_link3.Izz', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.Ixx', 'panda_link4.Ixy', 'panda_link4.Ixz', 'panda_link4.Iyz', 'panda_link4.Izz', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.Ixx', 'panda_link5.Ixy', 'panda_link5.Ixz', 'panda_link5.Iyz', 'panda_link5.Izz', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.Ixx', 'panda_link6.Ixy', 'panda_link6.Ixz', 'panda_link6.Iyz', 'panda_link6.Izz', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.Ixx', 'panda_link7.Ixy', 'panda_link7.Ixz', 'panda_link7.Iyz', 'panda_link7.Izz', 'panda_joint1.viscous', 'panda_joint2.viscous', 'panda_joint3.viscous', 'panda_joint4.viscous', 'panda_joint5.viscous', 'panda_joint6.viscous', 'panda_joint7.viscous')
+THETA_BASE_NAMES = ('panda_link1.Izz', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.Ixx', 'panda_link2.Ixy', 'panda_link2.Ixz', 'panda_link2.Iyz', 'panda_link2.Izz', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.Ixx', 'panda_link3.Ixy', 'panda_link3.Ixz', 'panda_link3.Iyz', 'panda_link3.Izz', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.Ixx', 'panda_link4.Ixy', 'panda_link4.Ixz', 'panda_link4.Iyz', 'panda_link4.Izz', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.Ixx', 'panda_link5.Ixy', 'panda_link5.Ixz', 'panda_link5.Iyz', 'panda_link5.Izz', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.Ixx', 'panda_link6.Ixy', 'panda_link6.Ixz', 'panda_link6.Iyz', 'panda_link6.Izz', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.Ixx', 'panda_link7.Ixy', 'panda_link7.Ixz', 'panda_link7.Iyz', 'panda_link7.Izz', 'panda_joint1.viscous', 'panda_joint2.viscous', 'panda_joint3.viscous', 'panda_joint4.viscous', 'panda_joint5.viscous', 'panda_joint6.viscous', 'panda_joint7.viscous')
 THETA_G_NAMES = ('panda_link1.m', 'panda_link1.mcx', 'panda_link1.mcy', 'panda_link1.mcz', 'panda_link2.m', 'panda_link2.mcx', 'panda_link2.mcy', 'panda_link2.mcz', 'panda_link3.m', 'panda_link3.mcx', 'panda_link3.mcy', 'panda_link3.mcz', 'panda_link4.m', 'panda_link4.mcx', 'panda_link4.mcy', 'panda_link4.mcz', 'panda_link5.m', 'panda_link5.mcx', 'panda_link5.mcy', 'panda_link5.mcz', 'panda_link6.m', 'panda_link6.mcx', 'panda_link6.mcy', 'panda_link6.mcz', 'panda_link7.m', 'panda_link7.mcx', 'panda_link7.mcy', 'panda_link7.mcz')
 
 def M(q, p=P0):
@@ -121,12 +130,12 @@ def theta_d(p=P0):
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
-    """Base-parameter regressor, (..., n, 51): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
+    """Base-parameter regressor, (..., n, 50): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd."""
     return _call(_k.Yd_base_s, _k.Yd_base_b, (q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'))
 
 
 def theta_base(p=P0):
-    """Base (identifiable) parameters, (51,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
+    """Base (identifiable) parameters, (50,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'."""
     return _call(_k.theta_base_s, _k.theta_base_b, (p, NP, 'p'))
 
 

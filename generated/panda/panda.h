@@ -668,21 +668,21 @@ void panda_theta_d(const double *p, double *out);
 void panda_theta_d_batch(size_t n, const double *p, size_t p_step, double *out);
 
 /* panda_Yd_base: base-parameter regressor.
- *   Base-parameter regressor, (..., n, 51): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd.
+ *   Base-parameter regressor, (..., n, 50): Yd_base @ theta_base(p) = Yd @ theta_d (columns THETA_BASE_NAMES, the independent columns of Yd). Arguments as Yd.
  *   in  q: 7 doubles [rad or m]
  *   in  qd: 7 doubles [rad/s or m/s]
  *   in  qdr: 7 doubles [reference rates, rad/s or m/s]
  *   in  qddr: 7 doubles [reference accelerations, rad/s² or m/s²]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 7x51 row-major (357 doubles)
- *   1665 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   out out: 7x50 row-major (350 doubles)
+ *   1662 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_Yd_base(const double *q, const double *qd, const double *qdr, const double *qddr, const double *p, double *out);
 void panda_Yd_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdr, size_t qdr_step, const double *qddr, size_t qddr_step, const double *p, size_t p_step, double *out);
 
 /* panda_theta_base: base parameters.
- *   Base (identifiable) parameters, (51,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'.
+ *   Base (identifiable) parameters, (50,): theta_indep + K(p) theta_dep, THETA_BASE_NAMES; the expressions are in manifest.json 'regressors'.
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 51 doubles
+ *   out out: 50 doubles
  *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void panda_theta_base(const double *p, double *out);
 void panda_theta_base_batch(size_t n, const double *p, size_t p_step, double *out);

@@ -27,6 +27,23 @@ GRAVITY_DEFAULT = (0.0, 0.0, -9.81)
 NQ_DRIVE = 3
 MOTOR_NAMES = ('motor1', 'motor2', 'middle')
 ACTUATION = _np.array([[-1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # theta = ACTUATION @ q_ind; tau_joint = ACTUATION.T @ tau_motor
+# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+Q_MIN = _np.array([-_np.inf, -_np.inf, -_np.inf])
+Q_MIN.flags.writeable = False
+Q_MAX = _np.array([_np.inf, _np.inf, _np.inf])
+Q_MAX.flags.writeable = False
+QD_MAX = _np.array([_np.inf, _np.inf, _np.inf])
+QD_MAX.flags.writeable = False
+TAU_MAX = _np.array([_np.inf, _np.inf, _np.inf])
+TAU_MAX.flags.writeable = False
+Q_MIN_DRIVE = _np.array([-_np.inf, -_np.inf, -_np.inf])
+Q_MIN_DRIVE.flags.writeable = False
+Q_MAX_DRIVE = _np.array([_np.inf, _np.inf, _np.inf])
+Q_MAX_DRIVE.flags.writeable = False
+QD_MAX_DRIVE = _np.array([_np.inf, _np.inf, _np.inf])
+QD_MAX_DRIVE.flags.writeable = False
+TAU_MAX_DRIVE = _np.array([_np.inf, _np.inf, _np.inf])
+TAU_MAX_DRIVE.flags.writeable = False
 THETA_D_NAMES = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'yaw_link.Ixy', 'yaw_link.Iyy', 'yaw_link.Ixz', 'yaw_link.Iyz', 'yaw_link.Izz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'pitch_link.Izz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle_link.Izz', 'middle.viscous', 'middle.coulomb')
 THETA_BASE_NAMES = ('yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'pitch_link.mcx', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'middle_link.mcx', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle.viscous', 'middle.coulomb')
 THETA_D_NAMES_DRIVE = ('yaw_link.m', 'yaw_link.mcx', 'yaw_link.mcy', 'yaw_link.mcz', 'yaw_link.Ixx', 'yaw_link.Ixy', 'yaw_link.Iyy', 'yaw_link.Ixz', 'yaw_link.Iyz', 'yaw_link.Izz', 'pitch_link.m', 'pitch_link.mcx', 'pitch_link.mcy', 'pitch_link.mcz', 'pitch_link.Ixx', 'pitch_link.Ixy', 'pitch_link.Iyy', 'pitch_link.Ixz', 'pitch_link.Iyz', 'pitch_link.Izz', 'middle_link.m', 'middle_link.mcx', 'middle_link.mcy', 'middle_link.mcz', 'middle_link.Ixx', 'middle_link.Ixy', 'middle_link.Iyy', 'middle_link.Ixz', 'middle_link.Iyz', 'middle_link.Izz', 'middle.viscous', 'middle.coulomb', 'motor:motor1.viscous', 'motor:motor1.coulomb', 'motor:motor2.viscous', 'motor:motor2.coulomb')

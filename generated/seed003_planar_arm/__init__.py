@@ -24,6 +24,15 @@ P0.flags.writeable = False
 PARAMETER_SETS = {'table2_robot2': _np.array([0.2, 0.2, 0.8, 0.8, 5.0, 5.0])}
 FRAMES = ('base', 'q1_link', 'q2_link', 'tip')
 GRAVITY_DEFAULT = (0.0, -9.81, 0.0)
+# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+Q_MIN = _np.array([-_np.inf, -_np.inf])
+Q_MIN.flags.writeable = False
+Q_MAX = _np.array([_np.inf, _np.inf])
+Q_MAX.flags.writeable = False
+QD_MAX = _np.array([_np.inf, _np.inf])
+QD_MAX.flags.writeable = False
+TAU_MAX = _np.array([_np.inf, _np.inf])
+TAU_MAX.flags.writeable = False
 THETA_D_NAMES = ('q1_link.m', 'q1_link.mcx', 'q1_link.mcy', 'q1_link.mcz', 'q1_link.Ixx', 'q1_link.Ixy', 'q1_link.Iyy', 'q1_link.Ixz', 'q1_link.Iyz', 'q1_link.Izz', 'q2_link.m', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.mcz', 'q2_link.Ixx', 'q2_link.Ixy', 'q2_link.Iyy', 'q2_link.Ixz', 'q2_link.Iyz', 'q2_link.Izz')
 THETA_BASE_NAMES = ('q1_link.mcx', 'q1_link.mcy', 'q1_link.Izz', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.Izz')
 THETA_G_NAMES = ('q1_link.m', 'q1_link.mcx', 'q1_link.mcy', 'q1_link.mcz', 'q2_link.m', 'q2_link.mcx', 'q2_link.mcy', 'q2_link.mcz')

@@ -28,6 +28,23 @@ NQ_REDUCED = 3
 REDUCED_NAMES = ('j4', 'j3', 'j2')
 REDUCTION_MAP = _np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])  # q = REDUCTION_MAP @ q_ind + REDUCTION_OFFSET
 REDUCTION_OFFSET = _np.array([0.0, 0.0, 0.0, 0.0])
+# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+Q_MIN = _np.array([-_np.inf, -_np.inf, -_np.inf, -_np.inf])
+Q_MIN.flags.writeable = False
+Q_MAX = _np.array([_np.inf, _np.inf, _np.inf, _np.inf])
+Q_MAX.flags.writeable = False
+QD_MAX = _np.array([_np.inf, _np.inf, _np.inf, _np.inf])
+QD_MAX.flags.writeable = False
+TAU_MAX = _np.array([_np.inf, _np.inf, _np.inf, _np.inf])
+TAU_MAX.flags.writeable = False
+Q_MIN_REDUCED = _np.array([-_np.inf, -_np.inf, -_np.inf])
+Q_MIN_REDUCED.flags.writeable = False
+Q_MAX_REDUCED = _np.array([_np.inf, _np.inf, _np.inf])
+Q_MAX_REDUCED.flags.writeable = False
+QD_MAX_REDUCED = _np.array([_np.inf, _np.inf, _np.inf])
+QD_MAX_REDUCED.flags.writeable = False
+TAU_MAX_REDUCED = _np.array([_np.inf, _np.inf, _np.inf])
+TAU_MAX_REDUCED.flags.writeable = False
 THETA_D_NAMES = ('j3_link.m', 'j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.m', 'j2_link.mcx', 'j2_link.mcy', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j2_link.Izz', 'j1_link.m', 'j1_link.mcx', 'j1_link.mcy', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j1_link.Izz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
 THETA_BASE_NAMES = ('j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.mcx', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j1_link.mcx', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')
 THETA_D_NAMES_REDUCED = ('j3_link.m', 'j3_link.mcx', 'j3_link.mcy', 'j3_link.mcz', 'j3_link.Ixx', 'j3_link.Ixy', 'j3_link.Iyy', 'j3_link.Ixz', 'j3_link.Iyz', 'j3_link.Izz', 'j2_link.m', 'j2_link.mcx', 'j2_link.mcy', 'j2_link.mcz', 'j2_link.Ixx', 'j2_link.Ixy', 'j2_link.Iyy', 'j2_link.Ixz', 'j2_link.Iyz', 'j2_link.Izz', 'j1_link.m', 'j1_link.mcx', 'j1_link.mcy', 'j1_link.mcz', 'j1_link.Ixx', 'j1_link.Ixy', 'j1_link.Iyy', 'j1_link.Ixz', 'j1_link.Iyz', 'j1_link.Izz', 'j4.viscous', 'j4.coulomb', 'j3.viscous', 'j3.coulomb', 'j2.viscous', 'j2.coulomb')

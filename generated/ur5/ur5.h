@@ -23,7 +23,7 @@ extern "C" {
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   208 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   192 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_M(const double *q, const double *p, double *out);
 void ur5_M_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -33,7 +33,7 @@ void ur5_M_batch(size_t n, const double *q, size_t q_step, const double *p, size
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   1128 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1048 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_C(const double *q, const double *qd, const double *p, double *out);
 void ur5_C_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -42,7 +42,7 @@ void ur5_C_batch(size_t n, const double *q, size_t q_step, const double *qd, siz
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   57 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   41 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_G(const double *q, const double *p, double *out);
 void ur5_G_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -53,7 +53,7 @@ void ur5_G_batch(size_t n, const double *q, size_t q_step, const double *p, size
  *   in  qdd: 6 doubles [rad/s² or m/s²]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   437 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   427 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_tau(const double *q, const double *qd, const double *qdd, const double *p, double *out);
 void ur5_tau_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdd, size_t qdd_step, const double *p, size_t p_step, double *out);
 
@@ -102,6 +102,132 @@ void ur5_fk_shoulder_link_batch(size_t n, const double *q, size_t q_step, const 
 void ur5_jacobian_shoulder_link(const double *q, const double *p, double *out);
 void ur5_jacobian_shoulder_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
+/* ur5_fk_upper_arm_link: pose of upper_arm_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame upper_arm_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   16 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_upper_arm_link(const double *q, const double *p, double *out);
+void ur5_fk_upper_arm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_upper_arm_link: geometric Jacobian of upper_arm_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame upper_arm_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   7 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_upper_arm_link(const double *q, const double *p, double *out);
+void ur5_jacobian_upper_arm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_forearm_link: pose of forearm_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame forearm_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   44 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_forearm_link(const double *q, const double *p, double *out);
+void ur5_fk_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_forearm_link: geometric Jacobian of forearm_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame forearm_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   27 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_forearm_link(const double *q, const double *p, double *out);
+void ur5_jacobian_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_wrist_1_link: pose of wrist_1_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_1_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   69 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_wrist_1_link(const double *q, const double *p, double *out);
+void ur5_fk_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_wrist_1_link: geometric Jacobian of wrist_1_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_1_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   55 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_wrist_1_link(const double *q, const double *p, double *out);
+void ur5_jacobian_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_wrist_2_link: pose of wrist_2_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_2_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   90 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_wrist_2_link(const double *q, const double *p, double *out);
+void ur5_fk_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_wrist_2_link: geometric Jacobian of wrist_2_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_2_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   88 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_wrist_2_link(const double *q, const double *p, double *out);
+void ur5_jacobian_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_wrist_3_link: pose of wrist_3_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_3_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   114 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_wrist_3_link(const double *q, const double *p, double *out);
+void ur5_fk_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_wrist_3_link: geometric Jacobian of wrist_3_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_3_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   129 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_wrist_3_link(const double *q, const double *p, double *out);
+void ur5_jacobian_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_ee_link: pose of ee_link.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame ee_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   123 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_ee_link(const double *q, const double *p, double *out);
+void ur5_fk_ee_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_ee_link: geometric Jacobian of ee_link.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame ee_link)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   148 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_ee_link(const double *q, const double *p, double *out);
+void ur5_jacobian_ee_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_fk_tool0: pose of tool0.
+ *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame tool0)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   123 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_fk_tool0(const double *q, const double *p, double *out);
+void ur5_fk_tool0_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_tool0: geometric Jacobian of tool0.
+ *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame tool0)
+ *   in  q: 6 doubles [rad or m]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   148 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_tool0(const double *q, const double *p, double *out);
+void ur5_jacobian_tool0_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
+
 /* ur5_fk_base: pose of base.
  *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame base)
  *   in  q: 6 doubles [rad or m]
@@ -120,138 +246,12 @@ void ur5_fk_base_batch(size_t n, const double *q, size_t q_step, const double *p
 void ur5_jacobian_base(const double *q, const double *p, double *out);
 void ur5_jacobian_base_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
-/* ur5_fk_upper_arm_link: pose of upper_arm_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame upper_arm_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   18 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_upper_arm_link(const double *q, const double *p, double *out);
-void ur5_fk_upper_arm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_upper_arm_link: geometric Jacobian of upper_arm_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame upper_arm_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   7 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_upper_arm_link(const double *q, const double *p, double *out);
-void ur5_jacobian_upper_arm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_forearm_link: pose of forearm_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame forearm_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   47 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_forearm_link(const double *q, const double *p, double *out);
-void ur5_fk_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_forearm_link: geometric Jacobian of forearm_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame forearm_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   29 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_forearm_link(const double *q, const double *p, double *out);
-void ur5_jacobian_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_wrist_1_link: pose of wrist_1_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_1_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   78 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_wrist_1_link(const double *q, const double *p, double *out);
-void ur5_fk_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_wrist_1_link: geometric Jacobian of wrist_1_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_1_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   59 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_wrist_1_link(const double *q, const double *p, double *out);
-void ur5_jacobian_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_wrist_2_link: pose of wrist_2_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_2_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   98 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_wrist_2_link(const double *q, const double *p, double *out);
-void ur5_fk_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_wrist_2_link: geometric Jacobian of wrist_2_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_2_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   94 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_wrist_2_link(const double *q, const double *p, double *out);
-void ur5_jacobian_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_wrist_3_link: pose of wrist_3_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame wrist_3_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   124 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_wrist_3_link(const double *q, const double *p, double *out);
-void ur5_fk_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_wrist_3_link: geometric Jacobian of wrist_3_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame wrist_3_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   133 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_wrist_3_link(const double *q, const double *p, double *out);
-void ur5_jacobian_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_ee_link: pose of ee_link.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame ee_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   141 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_ee_link(const double *q, const double *p, double *out);
-void ur5_fk_ee_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_ee_link: geometric Jacobian of ee_link.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame ee_link)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   153 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_ee_link(const double *q, const double *p, double *out);
-void ur5_jacobian_ee_link_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_fk_tool0: pose of tool0.
- *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame tool0)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 4x4 row-major (16 doubles)
- *   142 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_fk_tool0(const double *q, const double *p, double *out);
-void ur5_fk_tool0_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_tool0: geometric Jacobian of tool0.
- *   Geometric Jacobian of ``frame``, (..., 6, n): rows [linear (m/s); angular (rad/s)] per unit rate, base axes at the frame origin (LOCAL_WORLD_ALIGNED). q: joint positions (..., NQ) [rad or m]. (frame tool0)
- *   in  q: 6 doubles [rad or m]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   153 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_tool0(const double *q, const double *p, double *out);
-void ur5_jacobian_tool0_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
-
 /* ur5_fk_tip: pose of tip.
  *   Pose X_0F of ``frame`` in the base frame, (..., 4, 4) [m]. q: joint positions (..., NQ) [rad or m]. (frame tip)
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 4x4 row-major (16 doubles)
- *   142 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   123 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_fk_tip(const double *q, const double *p, double *out);
 void ur5_fk_tip_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -260,7 +260,7 @@ void ur5_fk_tip_batch(size_t n, const double *q, size_t q_step, const double *p,
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   153 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   148 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_tip(const double *q, const double *p, double *out);
 void ur5_jacobian_tip_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -279,7 +279,7 @@ void ur5_friction_params_batch(size_t n, const double *p, size_t p_step, double 
  *   in  tau: 6 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   782 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   764 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_forward_dynamics(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void ur5_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -290,7 +290,7 @@ void ur5_forward_dynamics_batch(size_t n, const double *q, size_t q_step, const 
  *   in  tau: 6 doubles [tau: joint torques (..., n) [N·m or N]]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   782 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   764 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_forward_dynamics_nofriction(const double *q, const double *qd, const double *tau, const double *p, double *out);
 void ur5_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out);
 
@@ -300,7 +300,7 @@ void ur5_forward_dynamics_nofriction_batch(size_t n, const double *q, size_t q_s
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   278 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   260 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_kinetic_energy(const double *q, const double *qd, const double *p, double *out);
 void ur5_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -309,7 +309,7 @@ void ur5_kinetic_energy_batch(size_t n, const double *q, size_t q_step, const do
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 1 doubles
- *   43 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   35 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_potential_energy(const double *q, const double *p, double *out);
 void ur5_potential_energy_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 
@@ -353,26 +353,6 @@ void ur5_jacobian_dot_shoulder_link_batch(size_t n, const double *q, size_t q_st
 void ur5_jacobian_dot_qd_shoulder_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_shoulder_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
-/* ur5_jacobian_dot_base: Jacobian time derivative of base.
- *   Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates. (frame base)
- *   in  q: 6 doubles [rad or m]
- *   in  qd: 6 doubles [rad/s or m/s]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6x6 row-major (36 doubles)
- *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_dot_base(const double *q, const double *qd, const double *p, double *out);
-void ur5_jacobian_dot_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
-
-/* ur5_jacobian_dot_qd_base: acceleration bias of base.
- *   Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates. (frame base)
- *   in  q: 6 doubles [rad or m]
- *   in  qd: 6 doubles [rad/s or m/s]
- *   in  p: 0 doubles [parameters, see PARAM_NAMES]
- *   out out: 6 doubles
- *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
-void ur5_jacobian_dot_qd_base(const double *q, const double *qd, const double *p, double *out);
-void ur5_jacobian_dot_qd_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
-
 /* ur5_jacobian_dot_upper_arm_link: Jacobian time derivative of upper_arm_link.
  *   Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates. (frame upper_arm_link)
  *   in  q: 6 doubles [rad or m]
@@ -399,7 +379,7 @@ void ur5_jacobian_dot_qd_upper_arm_link_batch(size_t n, const double *q, size_t 
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   60 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   55 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_forearm_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -409,7 +389,7 @@ void ur5_jacobian_dot_forearm_link_batch(size_t n, const double *q, size_t q_ste
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   72 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   66 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_forearm_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_forearm_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -419,7 +399,7 @@ void ur5_jacobian_dot_qd_forearm_link_batch(size_t n, const double *q, size_t q_
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   140 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   133 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_wrist_1_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -429,7 +409,7 @@ void ur5_jacobian_dot_wrist_1_link_batch(size_t n, const double *q, size_t q_ste
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   160 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   152 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_wrist_1_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_wrist_1_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -439,7 +419,7 @@ void ur5_jacobian_dot_qd_wrist_1_link_batch(size_t n, const double *q, size_t q_
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   226 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   211 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_wrist_2_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -449,7 +429,7 @@ void ur5_jacobian_dot_wrist_2_link_batch(size_t n, const double *q, size_t q_ste
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   250 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   234 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_wrist_2_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_wrist_2_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -459,7 +439,7 @@ void ur5_jacobian_dot_qd_wrist_2_link_batch(size_t n, const double *q, size_t q_
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   332 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   319 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_wrist_3_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -469,7 +449,7 @@ void ur5_jacobian_dot_wrist_3_link_batch(size_t n, const double *q, size_t q_ste
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   367 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   354 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_wrist_3_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_wrist_3_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -479,7 +459,7 @@ void ur5_jacobian_dot_qd_wrist_3_link_batch(size_t n, const double *q, size_t q_
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   379 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   366 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_ee_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_ee_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -489,7 +469,7 @@ void ur5_jacobian_dot_ee_link_batch(size_t n, const double *q, size_t q_step, co
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   421 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   406 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_ee_link(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_ee_link_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -499,7 +479,7 @@ void ur5_jacobian_dot_qd_ee_link_batch(size_t n, const double *q, size_t q_step,
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   379 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   366 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_tool0(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_tool0_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -509,9 +489,29 @@ void ur5_jacobian_dot_tool0_batch(size_t n, const double *q, size_t q_step, cons
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   421 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   406 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_tool0(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_tool0_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_dot_base: Jacobian time derivative of base.
+ *   Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates. (frame base)
+ *   in  q: 6 doubles [rad or m]
+ *   in  qd: 6 doubles [rad/s or m/s]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6x6 row-major (36 doubles)
+ *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_dot_base(const double *q, const double *qd, const double *p, double *out);
+void ur5_jacobian_dot_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
+
+/* ur5_jacobian_dot_qd_base: acceleration bias of base.
+ *   Acceleration bias Jdot qd, (..., 6): [classical acceleration d²p/dt² of the frame origin at qdd = 0 (m/s²); angular acceleration (rad/s²)], base axes. q: joint positions (..., NQ) [rad or m]; qd its rates. (frame base)
+ *   in  q: 6 doubles [rad or m]
+ *   in  qd: 6 doubles [rad/s or m/s]
+ *   in  p: 0 doubles [parameters, see PARAM_NAMES]
+ *   out out: 6 doubles
+ *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void ur5_jacobian_dot_qd_base(const double *q, const double *qd, const double *p, double *out);
+void ur5_jacobian_dot_qd_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
 /* ur5_jacobian_dot_tip: Jacobian time derivative of tip.
  *   Time derivative dJ/dt of ``jacobian`` along qd, (..., 6, n) (LOCAL_WORLD_ALIGNED, rows [linear; angular]). q: joint positions (..., NQ) [rad or m]; qd its rates. (frame tip)
@@ -519,7 +519,7 @@ void ur5_jacobian_dot_qd_tool0_batch(size_t n, const double *q, size_t q_step, c
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x6 row-major (36 doubles)
- *   379 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   366 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_tip(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_tip_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -529,7 +529,7 @@ void ur5_jacobian_dot_tip_batch(size_t n, const double *q, size_t q_step, const 
  *   in  qd: 6 doubles [rad/s or m/s]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6 doubles
- *   421 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   406 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_jacobian_dot_qd_tip(const double *q, const double *qd, const double *p, double *out);
 void ur5_jacobian_dot_qd_tip_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *p, size_t p_step, double *out);
 
@@ -541,7 +541,7 @@ void ur5_jacobian_dot_qd_tip_batch(size_t n, const double *q, size_t q_step, con
  *   in  qddr: 6 doubles [reference accelerations, rad/s² or m/s²]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x60 row-major (360 doubles)
- *   1233 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1226 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_Yd(const double *q, const double *qd, const double *qdr, const double *qddr, const double *p, double *out);
 void ur5_Yd_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdr, size_t qdr_step, const double *qddr, size_t qddr_step, const double *p, size_t p_step, double *out);
 
@@ -561,7 +561,7 @@ void ur5_theta_d_batch(size_t n, const double *p, size_t p_step, double *out);
  *   in  qddr: 6 doubles [reference accelerations, rad/s² or m/s²]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x36 row-major (216 doubles)
- *   1040 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   1030 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_Yd_base(const double *q, const double *qd, const double *qdr, const double *qddr, const double *p, double *out);
 void ur5_Yd_base_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdr, size_t qdr_step, const double *qddr, size_t qddr_step, const double *p, size_t p_step, double *out);
 
@@ -578,7 +578,7 @@ void ur5_theta_base_batch(size_t n, const double *p, size_t p_step, double *out)
  *   in  q: 6 doubles [rad or m]
  *   in  p: 0 doubles [parameters, see PARAM_NAMES]
  *   out out: 6x24 row-major (144 doubles)
- *   248 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+ *   237 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
 void ur5_Yg(const double *q, const double *p, double *out);
 void ur5_Yg_batch(size_t n, const double *q, size_t q_step, const double *p, size_t p_step, double *out);
 

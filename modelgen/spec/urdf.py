@@ -510,8 +510,8 @@ def _inertial(u: _File, link_el: Element, p: str) -> Inertial | None:
     inertia_el = u.one(el, "inertia", p, required=True)
     g = {k: u.numbers(inertia_el, k, f"{p}.inertia", 1)[0] for k in INERTIA_KEYS}
     xyz, rpy = _origin(u, el, p)
-    if mass == 0:
-        return None
+    if mass == 0 and not any(g.values()):
+        return None  # no inertial at all; a massless link with a rotational inertia keeps it (as Pinocchio does)
     inertia = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
     rot = rpy_matrix(*rpy)
     inertia = rot @ inertia @ rot.T
