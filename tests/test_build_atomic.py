@@ -306,10 +306,10 @@ def test_a_crashing_spec_does_not_stop_the_others(tmp_path, refs, monkeypatch, c
     before = _tree(out / NAME_B)
     args = ["--out", str(out), "--no-c", "--no-verify"]
     assert main(["build", str(crash), str(refs.new_spec), str(bad), *args]) == 2  # a spec error
-    printed = capsys.readouterr().out
-    line = next(x for x in printed.splitlines() if x.startswith(f"[1/3] {NAME_B}: FAILED"))
+    captured = capsys.readouterr()
+    line = next(x for x in captured.err.splitlines() if x.startswith(f"[1/3] {NAME_B}: FAILED"))  # failures: stderr
     assert "previous output kept; internal error (please report): IndexError: list index out of range" in line
-    assert "[3/3] error: " in printed and "built 1, up to date 0, failed 2" in printed
+    assert "[3/3] error: " in captured.err and "built 1, up to date 0, failed 2" in captured.out
     assert _tree(out / NAME_B) == before and _state(out, refs) == "new"
     assert main(["build", str(crash), str(refs.new_spec), *args]) == 1  # no spec error: 1
     assert "built 0, up to date 1, failed 1" in capsys.readouterr().out
