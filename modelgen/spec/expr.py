@@ -92,7 +92,7 @@ def _check(tree: ast.Expression, known: Mapping[str, float]) -> list[str]:
             continue
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             continue
-        if isinstance(node, ast.Compare | ast.BoolOp) or (isinstance(node, ast.UnaryOp)):
+        if isinstance(node, (ast.Compare, ast.BoolOp, ast.UnaryOp)):  # a UnaryOp here is `not`
             raise ValueError("comparisons and logic are not allowed in a formula")
         if isinstance(node, ast.Constant):
             value = node.value
@@ -135,15 +135,14 @@ def _finite(value, where: str) -> float:
 def value_at(tree: ast.AST, env: Mapping[str, float], where: str) -> float:
     """Evaluate a checked formula with floats; ValueError (with ``where``) unless finite and real."""
     try:
-        return _finite(_eval(tree, env), where)
+        value = _eval(tree, env)
     except ZeroDivisionError:
         raise ValueError(f"division by zero {where}") from None
     except OverflowError:
         raise ValueError(f"the formula overflows {where}") from None
-    except ValueError as exc:
-        if "finite real" in str(exc):
-            raise
-        raise ValueError(f"the formula is undefined {where} ({exc})") from None  # math domain error
+    except ValueError as exc:  # math domain error
+        raise ValueError(f"the formula is undefined {where} ({exc})") from None
+    return _finite(value, where)
 
 
 def parse_expr(text: str, known: Mapping[str, float],

@@ -50,32 +50,35 @@ def name_problem(name: object) -> str | None:
     return text_problem(name, MAX_NAME)
 
 
+def _identifier_problem(name: object, pattern: re.Pattern, expected: str, limit: int) -> str | None:
+    """The checks that model and parameter names share: pattern, length, Python keyword."""
+    if not isinstance(name, str) or not pattern.fullmatch(name):
+        return f"expected an ASCII identifier {expected}"
+    if len(name) > limit:
+        return f"too long ({len(name)} characters; at most {limit})"
+    if keyword.iskeyword(name):
+        return f"'{name}' is a Python keyword; choose another name"
+    return None
+
+
 def model_name_problem(name: object) -> str | None:
     """Why ``name`` cannot name a model (a Python package and a C prefix), or None."""
-    if not isinstance(name, str) or not _MODEL.fullmatch(name):
-        return "expected an ASCII identifier starting with a letter (letters, digits, underscore)"
-    if len(name) > MAX_MODEL_NAME:
-        return f"too long ({len(name)} characters; at most {MAX_MODEL_NAME})"
-    if keyword.iskeyword(name):
-        return f"'{name}' is a Python keyword: the package could not be imported"
-    if "__" in name:
+    problem = _identifier_problem(name, _MODEL, "starting with a letter (letters, digits, underscore)",
+                                  MAX_MODEL_NAME)
+    if problem is None and "__" in name:
         return "a double underscore is reserved (C identifiers)"
-    return None
+    return problem
 
 
 def parameter_name_problem(name: object) -> str | None:
     """Why ``name`` cannot name a parameter (it appears in formulas), or None."""
-    if not isinstance(name, str) or not _ASCII_IDENTIFIER.fullmatch(name):
-        return "expected an ASCII identifier (letters, digits, underscore; not starting with a digit)"
-    if len(name) > MAX_NAME:
-        return f"too long ({len(name)} characters; at most {MAX_NAME})"
-    if keyword.iskeyword(name):
-        return f"'{name}' is a Python keyword; choose another name"
-    if name in RESERVED_PARAMETERS:
+    problem = _identifier_problem(name, _ASCII_IDENTIFIER, "(letters, digits, underscore; not starting with a digit)",
+                                  MAX_NAME)
+    if problem is None and name in RESERVED_PARAMETERS:
         return f"'{name}' is reserved; choose another name"
-    if name.startswith("__"):
+    if problem is None and name.startswith("__"):
         return "names starting with '__' are reserved"
-    return None
+    return problem
 
 
 def frame_kernel_names(frame: str) -> set[str]:
