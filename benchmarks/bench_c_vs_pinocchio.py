@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 from modelgen.build import build  # noqa: E402
 from modelgen.codegen import c_runtime  # noqa: E402
 from modelgen.crosscheck.pinocchio_model import frame_id, reference_model  # noqa: E402
-from modelgen.model.derive import derive  # noqa: E402
+from modelgen.derive import derive  # noqa: E402
 from modelgen.spec.load import load_spec  # noqa: E402
 
 CPP = ROOT / "benchmarks" / "cpp" / "pin_bench.cpp"

@@ -87,7 +87,7 @@ def pinocchio_order_copy(tmp: Path) -> Path:
 
 
 def op_counts(spec_path: Path) -> dict[str, int]:
-    from modelgen.model.derive import derive
+    from modelgen.derive import derive
     from modelgen.spec.load import load_spec
     model = derive(load_spec(spec_path))
     return {r.name: r.op_count for r in model.routines if r.name in SPEED_PAIRS}

@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from modelgen.build import build, import_staged  # noqa: E402
 from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
-from modelgen.model.derive import derive  # noqa: E402
+from modelgen.derive import derive  # noqa: E402
 from modelgen.spec.load import load_spec  # noqa: E402
 
 C_LOOP = r"""
@@ -76,7 +76,7 @@ int main(int argc, char **argv)
 
 def _c_time(folder: Path, spec, routine, tmp: Path) -> float | None:
     from modelgen.codegen import c_runtime
-    from modelgen.codegen.c_package import compile_package
+    from modelgen.build import compile_package
     from modelgen.codegen.c_printer import c_identifier
     ok, note = compile_package(folder, spec.name)
     if not ok:

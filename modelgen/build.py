@@ -35,13 +35,22 @@ from modelgen.outdir import shown_path
 from modelgen.spec.load import load_spec
 
 
-GENERATOR_SOURCES = ("spec", "model", "algorithms", "codegen", "ir.py", "build.py", "__init__.py")
-SUPPORT_NAMES = ("__init__.py", "_support.py", "_c_support.py")
+GENERATOR_SOURCES = ("spec", "model", "algorithms", "derive", "codegen", "ir.py", "ir_passes.py", "build.py",
+                     "rotation.py", "symbolic.py", "__init__.py")
+# support modules older generators wrote beside the packages (each package now holds its own)
+LEGACY_SUPPORT = ("_support.py", "_c_support.py")
 
 
 def generator_fingerprint() -> str:
-    """sha256 over the sources that shape generated files (not the CLI, checks or experiments):
-    a changed generator rebuilds every model."""
+    """sha256 over the sources that shape generated files (not the CLI, checks or experiments).
+
+    A changed generator rebuilds every model.
+
+    Returns
+    -------
+    str
+        The first 16 hexadecimal digits of the hash.
+    """
     root = Path(modelgen.__file__).parent
     h = hashlib.sha256(modelgen.__version__.encode())
     paths = []
@@ -55,6 +64,22 @@ def generator_fingerprint() -> str:
 
 @dataclass
 class BuildResult:
+    """Outcome of :func:`build`.
+
+    Parameters
+    ----------
+    built : list of str
+        Names of the models built.
+    skipped : list of str
+        Names of the models already up to date.
+    failed : dict of str to str
+        Model name (or the spec as shown, before its name is known) → error message.
+    timings : dict of str to dict
+        Model name → ``derive_s``, ``verify_s``, ``compile_s`` (seconds), ``kernels`` and ``ops``.
+    spec_errors : int
+        Number of failures that were spec errors.
+    """
+
     built: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
@@ -63,33 +88,56 @@ class BuildResult:
 
 
 def default_specs(root: Path = Path(".")) -> list[Path]:
+    """The specs ``root/specs/*.yaml``, sorted.
+
+    Parameters
+    ----------
+    root : Path, optional
+        Folder holding ``specs/`` (default: the working directory).
+
+    Returns
+    -------
+    list of Path
+        The spec files.
+    """
     return sorted((root / "specs").glob("*.yaml"))
 
 
 
 
 def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False,
-          log: Callable[[str], None] = print, compile_c: bool = False) -> BuildResult:
+          log: Callable[[str], None] = print, compile_c: bool = False,
+          error_log: Callable[[str], None] | None = None) -> BuildResult:
     """Build ``specs`` into ``out``, each model atomically and independently of the others.
 
     Parameters
     ----------
-    specs : spec files, built in order
-    out : output folder (created); one build at a time writes into it (a second one waits)
-    verify : run the Pinocchio gate (NumPy, and C when compiled) before a package goes live
-    force : rebuild models that are up to date
-    log : receives one line (or one message) per event
-    compile_c : compile each model's C kernels into its package folder (on in ``modelgen build``
-        unless ``--no-c``) and gate the C backend too. The .so is never committed; without it
-        the C backend compiles on first use.
+    specs : list of Path
+        Spec files, built in order.
+    out : Path
+        Output folder (created); one build at a time writes into it (a second one waits).
+    verify : bool, optional
+        Run the Pinocchio gate (NumPy, and C when compiled) before a package goes live.
+    force : bool, optional
+        Rebuild models that are up to date.
+    log : callable, optional
+        Receives one line (or one message) per event.
+    compile_c : bool, optional
+        Compile each model's C kernels into its package folder (on in ``modelgen build`` unless
+        ``--no-c``) and gate the C backend too. The .so is never committed; without it the C
+        backend compiles on first use.
+    error_log : callable or None, optional
+        Receives the failures instead of ``log`` (the CLI sends them to stderr).
 
     Returns
     -------
-    BuildResult : built, skipped and failed models (a spec's failure never stops the others)
+    BuildResult
+        Built, skipped and failed models (a spec's failure never stops the others).
 
     Raises
     ------
-    BuildError : ``out`` is not a folder or cannot be written
+    BuildError
+        ``out`` is not a folder or cannot be written.
     """
     out = outdir.prepare_out(Path(out))
     result, names, pending = BuildResult(), {}, []
@@ -116,7 +164,6 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
             if state is None:
                 log(f"{tag} {spec.name}: up to date")
                 if compile_c:
-                    from modelgen.codegen.c_package import compile_package
                     ok, note = compile_package(out / spec.name, spec.name)
                     if not note.endswith("present"):
                         log(f"{tag} {spec.name}: {note}")
@@ -138,11 +185,12 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
                     if staged is not None:
                         pending.append(staged)
                 except Exception as exc:  # noqa: BLE001 (isolation: report it, go on with the next spec)
-                    _report(exc, tag, shown if name is None else name, log, result)
+                    _report(exc, tag, shown if name is None else name, error_log or log, result)
                 while len(pending) > 2:
-                    _finish(pending.pop(0), verify, log, result)
+                    _finish(pending.pop(0), verify, log, result, error_log or log)
             while pending:
-                _finish(pending.pop(0), verify, log, result)
+                _finish(pending.pop(0), verify, log, result, error_log or log)
+            _remove_legacy_support(out)
         finally:  # KeyboardInterrupt: drop what is staged; the live packages are untouched
             for st in pending:
                 shutil.rmtree(st.stage, ignore_errors=True)
@@ -173,7 +221,6 @@ def _internal_error(exc: BaseException) -> str:
 
 
 def _compile(folder: Path, name: str) -> tuple[bool, str, float]:
-    from modelgen.codegen.c_package import compile_package
     t = time.perf_counter()
     ok, note = compile_package(folder, name)
     return ok, note, time.perf_counter() - t
@@ -210,11 +257,22 @@ def _output_state(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str
 
 
 def _write_support(out: Path) -> None:
-    from modelgen.codegen.package import support_files, top_init_text
-    files = dict(support_files())
-    files["__init__.py"] = top_init_text()
-    for name, text in files.items():
-        outdir.atomic_write(out / name, text)
+    """The output folder's ``__init__.py`` (``from <out> import <name>``)."""
+    from modelgen.codegen.package import top_init_text
+    outdir.atomic_write(out / "__init__.py", top_init_text())
+
+
+def _remove_legacy_support(out: Path) -> None:
+    """Remove the shared support modules older generators wrote beside the packages, once no
+    package in ``out`` imports them (a package kept after a failed rebuild still may)."""
+    for pkg in out.iterdir():
+        with contextlib.suppress(OSError):
+            if pkg.is_dir() and b"from .._support import" in (pkg / "__init__.py").read_bytes():
+                return
+    for name in LEGACY_SUPPORT:
+        with contextlib.suppress(OSError):
+            if b"DO NOT EDIT" in (out / name).read_bytes()[:400]:
+                (out / name).unlink()
 
 
 @dataclass
@@ -237,7 +295,8 @@ class _Staged:
 def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
     """Derive ``spec`` and write its package into a fresh staging folder inside ``out``."""
     from modelgen.codegen.package import package_files
-    from modelgen.model.derive import derive
+    from modelgen.derive.describe import describe
+    from modelgen.derive import derive
     t0 = time.perf_counter()
 
     def progress(kernel):
@@ -251,8 +310,7 @@ def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
         if sys.stdout.isatty():
             print("\r" + " " * 80 + "\r", end="")
     t_derive = time.perf_counter() - t0
-    source = spec.source  # as shown to the user: relative to the working directory (the project root)
-    files = package_files(model, modelgen.__version__, fingerprint, source, {"urdf_sha256": urdf_sha})
+    files = package_files(describe(model), modelgen.__version__, fingerprint, {"urdf_sha256": urdf_sha})
     stage, _ = outdir.new_entry(out, f".stage-{spec.name}-", os.mkdir)
     try:
         (stage / spec.name).mkdir()
@@ -266,7 +324,7 @@ def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
     return _Staged(spec, model, stage, out, tag, t_derive)
 
 
-def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
+def _finish(st: _Staged, verify: bool, log, result: BuildResult, error_log) -> None:
     """Wait for the compile, run the Pinocchio gate (NumPy and C), swap the package in place."""
     spec, model = st.spec, st.model
     try:
@@ -276,7 +334,7 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
             ops = sum(r.op_count for r in model.routines)
             if verify:
                 from modelgen.crosscheck.verify import error_table, failures, verify_package
-                pkg = import_staged(st.stage, spec.name, st.out)
+                pkg = import_staged(st.stage, spec.name)
                 errors = verify_package(pkg, spec)
                 if c_ok:  # the C backend passes the same gate
                     errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
@@ -290,7 +348,7 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
         finally:
             shutil.rmtree(st.stage, ignore_errors=True)  # the staging folder, now holding the old package
     except Exception as exc:  # noqa: BLE001 (isolation, see build)
-        _report(exc, st.tag, spec.name, log, result)
+        _report(exc, st.tag, spec.name, error_log, result)
         return
     log(f"{st.tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {st.t_derive:.2f} s"
         + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)")
@@ -300,18 +358,85 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult) -> None:
                                  "kernels": len(model.routines), "ops": ops}
 
 
-def import_staged(stage: Path, name: str, out: Path | None = None):
-    """Import ``stage/<name>`` under a unique top-level name (support files from ``out``)."""
-    if out is not None and Path(out).resolve() != Path(stage).resolve():
-        for f in SUPPORT_NAMES:
-            shutil.copy(out / f, stage / f)
-    top = f"_modelgen_stage_{abs(hash(str(stage)))}"
-    spec = importlib.util.spec_from_file_location(top, stage / "__init__.py", submodule_search_locations=[str(stage)])
+def import_staged(folder: Path, name: str):
+    """Import the self-contained package ``folder/<name>`` (a staging or any output folder).
+
+    Parameters
+    ----------
+    folder : Path
+        The folder holding the package folder ``<name>``.
+    name : str
+        Model name.
+
+    Returns
+    -------
+    module
+        The package, imported under a name unique to its path (``<name>_<hash>``), so several
+        copies of one model can be loaded side by side; its relative imports need no parent.
+    """
+    pkg_dir = (Path(folder) / name).resolve()
+    top = f"{name}_{hashlib.sha256(str(pkg_dir).encode()).hexdigest()[:12]}"
+    for key in [k for k in sys.modules if k == top or k.startswith(top + ".")]:
+        del sys.modules[key]  # a rebuilt package in the same folder is imported afresh
+    spec = importlib.util.spec_from_file_location(top, pkg_dir / "__init__.py",
+                                                  submodule_search_locations=[str(pkg_dir)])
     module = importlib.util.module_from_spec(spec)
     sys.modules[top] = module
-    spec.loader.exec_module(module)
-    return importlib.import_module(f"{top}.{name}")
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[top]
+        raise
+    return module
 
 
+def compile_package(folder, name: str) -> tuple[bool, str]:
+    """Compile the package in ``folder`` into ``folder/_<name>.<key>.so`` unless it is there.
+
+    Parameters
+    ----------
+    folder : Path
+        Package folder holding ``<name>.h`` and ``<name>.c``.
+    name : str
+        Model name.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        (compiled or present, message for the build log). A missing compiler or missing or
+        unreadable C files are not errors: the NumPy package works and the C backend compiles
+        on first use where it can.
+
+    Raises
+    ------
+    BuildError
+        The compiler rejected the kernels (its output in the message).
+    """
+    from modelgen.codegen import c_runtime
+    from modelgen.codegen.c_printer import c_identifier
+    folder = Path(folder)
+    cname = c_identifier(name)
+    try:
+        target = folder / c_runtime.library_name(folder, cname)
+        if target.is_file():
+            return True, f"C library {target.name} present"
+        cmd = c_runtime.compile_library(folder, cname, target)
+    except c_runtime.CompilerNotFound as exc:
+        return False, f"C kernels written, not compiled: {exc}"
+    except RuntimeError as exc:
+        raise BuildError(str(exc)) from None
+    except OSError as exc:
+        return False, f"C kernels not compiled: {exc.filename or folder}: {exc.strerror}"
+    os.chmod(target, 0o777 & ~_umask())  # compile_library's temporary file made it 0600; cc would give 0755
+    return True, f"C compiled ({cmd[0]} {' '.join(c_runtime.CFLAGS)})"
 
 
+def _umask() -> int:
+    """The process umask, read without setting it (os.umask would change it for every thread)."""
+    try:
+        with open("/proc/self/status") as fh:
+            return int(next(line for line in fh if line.startswith("Umask:")).split()[1], 8)
+    except (OSError, StopIteration, ValueError):
+        umask = os.umask(0o077)
+        os.umask(umask)
+        return umask

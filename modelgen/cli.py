@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
@@ -45,6 +44,19 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one ``modelgen`` command; errors a user can act on are printed to stderr without a traceback.
+
+    Parameters
+    ----------
+    argv : list of str or None, optional
+        The arguments after the program name (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 1 a build failure or a verification error above tolerance, 2 a spec
+        or usage error (a :class:`~modelgen.errors.ModelgenError`), 130 interrupted.
+    """
     args = _parser().parse_args(argv)
     try:
         if args.command == "build":
@@ -79,19 +91,21 @@ def _build(args) -> int:
     if not present:
         return 2
     res = build(present, args.out, verify=not args.no_verify, force=args.force, compile_c=not args.no_c,
-                log=_log_line)
+                log=_progress, error_log=_failure)
     print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed) + len(missing)}")
     if res.spec_errors or missing:
         return 2
     return 1 if res.failed else 0
 
 
-_FAILURE = re.compile(r"\[\d+/\d+\] (error: |\S+: FAILED)")
+def _progress(line: str) -> None:
+    """Build progress to stdout, flushed, so "waiting for another build" shows at once."""
+    print(line, flush=True)
 
 
-def _log_line(line: str) -> None:
-    """Progress to stdout, failures to stderr; flushed, so "waiting for another build" shows at once."""
-    print(line, file=sys.stderr if _FAILURE.match(line) else sys.stdout, flush=True)
+def _failure(line: str) -> None:
+    """Build failures to stderr."""
+    print(line, file=sys.stderr, flush=True)
 
 
 def _verify(args) -> int:
@@ -119,11 +133,21 @@ def _show(args) -> int:
 
 
 def _experiment(args) -> int:
-    from modelgen.experiments import names, run_experiment
+    # experiments/ sits beside the toolchain (it uses runtime/); imported lazily so modelgen
+    # itself never depends on it
+    import importlib
+    try:
+        experiments = importlib.import_module("experiments")
+    except ModuleNotFoundError as exc:
+        if exc.name != "experiments":
+            raise
+        raise ModelgenError("'modelgen experiment' needs the experiments package (the repository's "
+                            "top-level experiments/ folder): install the repository (pip install -e .) "
+                            "or run from its root") from None
     if args.list or not args.name:
-        print("\n".join(names()) or "(no experiments registered)")
+        print("\n".join(experiments.names()) or "(no experiments registered)")
         return 0 if args.list else 2
-    run_experiment(args.name, args.out)
+    experiments.run_experiment(args.name, args.out)
     print(f"wrote {args.out / (args.name + '.json')} and {args.out / (args.name + '.md')}")
     return 0
 

@@ -27,7 +27,17 @@ ARITHMETIC = {name for name, _ in _OPS.values()} - {"assign"}
 
 @dataclass(frozen=True)
 class Arg:
-    """A routine argument or result: ``shape`` is (n,) or (rows, cols); doc gives the unit."""
+    """A routine argument or result: ``shape`` is (n,) or (rows, cols); doc gives the unit.
+
+    Parameters
+    ----------
+    name : str
+        Argument name (a Python and C identifier).
+    shape : tuple of int
+        (n,) or (rows, cols); matrices are stored row-major.
+    doc : str, optional
+        Description, giving the unit.
+    """
 
     name: str
     shape: tuple[int, ...]
@@ -43,21 +53,54 @@ class Arg:
 
 @dataclass(frozen=True)
 class Instr:
-    """``op`` ∈ {input, output, const} ∪ arithmetic. input: (arg, flat index) → reg;
-    output: reg → (result, flat row-major index); const: value → reg."""
+    """One register instruction.
+
+    ``op`` ∈ {input, output, const, sincos} ∪ arithmetic. input: (arg, flat index) → reg ``out``;
+    output: reg ``out`` → (result, flat row-major index); const: ``value`` → reg; sincos (made
+    only by :func:`modelgen.ir_passes.hoist_input_trig`): sin of reg ``args[0]`` → ``out`` and its
+    cos → ``out2``.
+
+    Parameters
+    ----------
+    op : str
+        Operation name.
+    out : int
+        Register written (for ``output``: the register read).
+    args : tuple of int, optional
+        Registers read by an arithmetic op or ``sincos``.
+    index : tuple of int, optional
+        ``input``: (argument, flat index); ``output``: (result, flat row-major index).
+    value : float, optional
+        The constant of a ``const``.
+    out2 : int, optional
+        The cos register of a ``sincos`` (-1 otherwise).
+    """
 
     op: str
     out: int
     args: tuple[int, ...] = ()
     index: tuple[int, int] = (0, 0)
     value: float = 0.0
+    out2: int = -1
 
 
 @dataclass(frozen=True)
 class Api:
-    """How a routine appears in the generated package: public function ``name`` (routines that
-    share a name and differ by ``frame`` are dispatched by a ``frame=`` keyword), its docstring
-    (shapes and units), and the default frame."""
+    """How a routine appears in the generated package.
+
+    Routines that share a public function name and differ by ``frame`` are dispatched by a ``frame=`` keyword.
+
+    Parameters
+    ----------
+    name : str
+        Public function name.
+    doc : str
+        Its docstring text (shapes and units).
+    frame : str or None, optional
+        The frame this routine serves, None when the function has no ``frame=`` keyword.
+    scalar : bool, optional
+        The routine's (1,) output is returned as a scalar (shape (...)).
+    """
 
     name: str
     doc: str
@@ -67,6 +110,26 @@ class Api:
 
 @dataclass(frozen=True)
 class Routine:
+    """A straight-line routine: inputs, outputs and the register instructions between them.
+
+    Parameters
+    ----------
+    name : str
+        Kernel name (a Python and C identifier).
+    inputs : tuple of Arg
+        Arguments, in call order.
+    outputs : tuple of Arg
+        Results, in call order.
+    body : tuple of Instr
+        The instructions, in execution order; output entries never written are zero.
+    n_work : int
+        Number of work registers (CasADi's ``sz_w``).
+    doc : str, optional
+        One-line description.
+    api : Api or None, optional
+        How the routine appears in the package; None: private kernel.
+    """
+
     name: str
     inputs: tuple[Arg, ...]
     outputs: tuple[Arg, ...]
@@ -77,16 +140,54 @@ class Routine:
 
     @property
     def op_count(self) -> int:
-        return sum(1 for ins in self.body if ins.op in ARITHMETIC)
+        """Arithmetic operations in the body (a sincos counts as its sin and its cos)."""
+        return sum(2 if ins.op == "sincos" else 1 for ins in self.body if ins.op in ARITHMETIC or ins.op == "sincos")
 
     def written(self, k: int) -> set[int]:
-        """Row-major flat indices of output ``k`` that the body writes (the rest are zero)."""
+        """Row-major flat indices of output ``k`` that the body writes (the rest are zero).
+
+        Parameters
+        ----------
+        k : int
+            Index of the output.
+
+        Returns
+        -------
+        set of int
+            The written flat indices.
+        """
         return {ins.index[1] for ins in self.body if ins.op == "output" and ins.index[0] == k}
 
 
 def lower(name: str, inputs: list[tuple[Arg, ca.SX]], outputs: list[tuple[Arg, ca.SX]], doc: str = "",
           api: Api | None = None) -> Routine:
-    """Lower SX expressions to a :class:`Routine` (CSE, then CasADi's register allocation)."""
+    """Lower SX expressions to a :class:`Routine` (CSE, then CasADi's register allocation).
+
+    Parameters
+    ----------
+    name : str
+        Kernel name.
+    inputs : list of tuple of (Arg, casadi.SX)
+        Each argument and its symbolic input.
+    outputs : list of tuple of (Arg, casadi.SX)
+        Each result and its expression, of the result's (rows, cols) shape.
+    doc : str, optional
+        One-line description of the routine.
+    api : Api or None, optional
+        How the routine appears in the package.
+
+    Returns
+    -------
+    Routine
+        The lowered routine.
+
+    Raises
+    ------
+    ValueError
+        An output expression does not have its argument's shape.
+    NotImplementedError
+        The graph has a CasADi operation with no IR equivalent.
+    """
     exprs = ca.cse([_as_matrix(e, a) for a, e in outputs])
     fn = ca.Function("routine", [s for _, s in inputs], exprs,  # the IR name is ours: CasADi restricts its own
                      {"cse": True} if _has_cse_option() else {})
@@ -139,3 +240,102 @@ def _has_cse_option() -> bool:
         except RuntimeError:
             _CSE = False
     return _CSE
+
+
+@dataclass(frozen=True)
+class CoordinateMap:
+    """One coordinate set of a package, as plain numbers.
+
+    ``kind`` is "joint", "reduced" (independent joints, q = ``matrix`` @ q_ind + ``offset``) or
+    "drive" (motor positions, θ = ``matrix`` @ q_ind); ``suffix`` ("", "_reduced", "_drive") ends
+    the names of its kernels and constants; ``limits`` maps "q_min", "q_max", "qd_max" and
+    "tau_max" to one value per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).
+
+    Parameters
+    ----------
+    kind : str
+        "joint", "reduced" or "drive".
+    suffix : str
+        "", "_reduced" or "_drive".
+    names : tuple of str
+        Coordinate names.
+    limits : dict
+        Limit name → one value per coordinate.
+    matrix : tuple of tuple of float or None, optional
+        The map from q_ind (reduced, drive), None for "joint".
+    offset : tuple of float or None, optional
+        The offset of the "reduced" map, else None.
+    """
+
+    kind: str
+    suffix: str
+    names: tuple[str, ...]
+    limits: dict
+    matrix: tuple[tuple[float, ...], ...] | None = None
+    offset: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Package:
+    """What the code writers need to write one model package: plain data, no SX, no spec.
+
+    The derivation hands this over (:func:`modelgen.derive.describe.describe`); every writer
+    reads only this. ``routines`` are in build order; ``frames`` are sorted and ``default_frame``
+    is the frame a ``frame=`` keyword defaults to; ``constants`` are further module constants
+    (name → a value with an exact ``repr``); ``manifest`` holds the JSON-able model facts of
+    ``manifest.json`` (coordinates, limits, base parameters, tool versions).
+
+    Parameters
+    ----------
+    name : str
+        Model (and package) name.
+    description : str
+        The spec's description.
+    source : str
+        The spec path as shown to the user.
+    spec_sha256 : str
+        The spec's sha256.
+    joint_names : tuple of str
+        Joint coordinate names, in q order.
+    param_names : tuple of str
+        Parameter names, in p order.
+    p0 : tuple of float
+        Default parameter vector.
+    parameter_sets : dict
+        Set name → its parameter values, in p order.
+    frames : tuple of str
+        Frame names, sorted.
+    default_frame : str or None
+        The frame a ``frame=`` keyword defaults to.
+    gravity : tuple of float
+        Default gravity vector (m/s²).
+    coordinates : tuple of CoordinateMap
+        The coordinate sets of the model.
+    constants : dict
+        Further module constants.
+    routines : tuple of Routine
+        The kernels, in build order.
+    manifest : dict
+        JSON-able model facts.
+    """
+
+    name: str
+    description: str
+    source: str
+    spec_sha256: str
+    joint_names: tuple[str, ...]
+    param_names: tuple[str, ...]
+    p0: tuple[float, ...]
+    parameter_sets: dict
+    frames: tuple[str, ...]
+    default_frame: str | None
+    gravity: tuple[float, ...]
+    coordinates: tuple[CoordinateMap, ...]
+    constants: dict
+    routines: tuple[Routine, ...]
+    manifest: dict
+
+    @property
+    def nq(self) -> int:
+        """Number of joint coordinates."""
+        return len(self.joint_names)

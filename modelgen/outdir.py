@@ -41,6 +41,18 @@ _SYS_RENAMEAT2 = {"x86_64": 316, "aarch64": 276, "riscv64": 276, "i686": 353, "i
 
 
 def shown_path(path: Path) -> str:
+    """``path`` as shown to the user: relative to the working directory when inside it.
+
+    Parameters
+    ----------
+    path : Path
+        Any path.
+
+    Returns
+    -------
+    str
+        The relative POSIX path, else ``str(path)``.
+    """
     try:
         return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
     except ValueError:
@@ -49,6 +61,23 @@ def shown_path(path: Path) -> str:
 
 
 def prepare_out(out: Path) -> Path:
+    """Create the output folder ``out`` (and its parents) if missing.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    Raises
+    ------
+    BuildError
+        ``out`` or one of its parents exists and is not a folder, or ``out`` cannot be created.
+    """
     blocker = next((p for p in (out, *out.parents) if p.exists()), None)
     if blocker is not None and not blocker.is_dir():
         raise BuildError(f"{out}: {'exists and ' if blocker == out else f'{blocker} '}is not a folder")
@@ -66,6 +95,13 @@ def out_lock(out: Path, log: Callable[[str], None] = print) -> Iterator[None]:
     Blocks (saying so once through ``log``) while another build holds it. The holder unlinks the
     file on release, so a waiter that then wins the lock on the unlinked file tries again on the
     file now at the path; a killed holder leaves the file, its lock dies with the process.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder (existing).
+    log : callable, optional
+        Receives the one "waiting for another build" line.
     """
     path = out / LOCK_NAME
     waited = False
@@ -98,7 +134,15 @@ def out_lock(out: Path, log: Callable[[str], None] = print) -> Iterator[None]:
 
 
 def remove_leftovers(out: Path, log) -> None:
-    """Remove staging folders and temporary files of killed builds (only call with the lock held)."""
+    """Remove staging folders and temporary files of killed builds (only call with the lock held).
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
+    log : callable
+        Receives one line when something was removed.
+    """
     found = [p for p in out.iterdir() if _LEFTOVER.fullmatch(p.name)]
     for pkg in out.iterdir():
         if pkg.is_dir() and not pkg.is_symlink() and not pkg.name.startswith("."):
@@ -113,13 +157,34 @@ def remove_leftovers(out: Path, log) -> None:
 
 
 def kill_point(phase: str) -> None:
-    """Test hook: SIGKILL this process at ``phase`` (one of KILL_PHASES) when $MODELGEN_TEST_KILL_AT is it."""
+    """Test hook: SIGKILL this process at ``phase`` (one of KILL_PHASES) when $MODELGEN_TEST_KILL_AT is it.
+
+    Parameters
+    ----------
+    phase : str
+        The phase reached, one of ``KILL_PHASES``.
+    """
     if os.environ.get(KILL_ENV) == phase:
         os.kill(os.getpid(), signal.SIGKILL)
 
 
 def new_entry(folder: Path, prefix: str, create: Callable[[Path], object]):
-    """``(path, create(path))`` for a fresh random name ``folder/prefix<hex>``."""
+    """``(path, create(path))`` for a fresh random name ``folder/prefix<hex>``.
+
+    Parameters
+    ----------
+    folder : Path
+        Folder of the new entry.
+    prefix : str
+        Start of the entry's name.
+    create : callable
+        Creates the entry at a path, raising FileExistsError when it exists (then another name is tried).
+
+    Returns
+    -------
+    tuple
+        ``(path, create(path))``.
+    """
     while True:
         path = folder / f"{prefix}{secrets.token_hex(4)}"
         try:
@@ -129,7 +194,15 @@ def new_entry(folder: Path, prefix: str, create: Callable[[Path], object]):
 
 
 def atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` via a temporary file and a rename; mode as a plain open() gives."""
+    """Write ``text`` (UTF-8) to ``path`` via a temporary file and a rename; mode as a plain open() gives.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write (left alone when it already holds ``text``).
+    text : str
+        The file's new content.
+    """
     data = text.encode("utf-8")
     with contextlib.suppress(OSError):
         if path.read_bytes() == data:
@@ -151,6 +224,13 @@ def swap(new: Path, target: Path) -> None:
 
     One atomic exchange rename when the system has it (the old package then sits at ``new``),
     else the fallback: two renames, with a moment in between where ``target`` is missing.
+
+    Parameters
+    ----------
+    new : Path
+        The staged folder.
+    target : Path
+        Where it goes.
     """
     if not os.path.lexists(target):
         os.rename(new, target)
@@ -182,7 +262,25 @@ def _renameat2() -> Callable | None:
 
 
 def exchange(a: Path, b: Path) -> bool:
-    """Atomically exchange the entries ``a`` and ``b``; False when the system or file system cannot."""
+    """Atomically exchange the entries ``a`` and ``b``; False when the system or file system cannot.
+
+    Parameters
+    ----------
+    a : Path
+        One existing entry.
+    b : Path
+        The other existing entry.
+
+    Returns
+    -------
+    bool
+        True when exchanged, False when exchange renames are not supported.
+
+    Raises
+    ------
+    OSError
+        The exchange rename fails for another reason.
+    """
     fn = _renameat2()
     if fn is None:
         return False

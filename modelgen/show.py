@@ -1,9 +1,9 @@
 """``modelgen show SPEC``: the equations report of one model (symbols, parameters, M, C, G).
 
 The entries are the toolchain's own SX expressions, lowered through the IR (modelgen/ir.py) and
-read back as SymPy expressions by :func:`routine_to_sympy` (an interpreter of the IR, not a
-printer: it may simplify because it only reports). Small models are simplified (expand, then
-trigsimp); for large ones the first entries are printed as derived, with the op counts.
+read back as SymPy expressions by :func:`modelgen.symbolic.routine_to_sympy` (an interpreter of
+the IR, not a printer: it may simplify because it only reports). Small models are simplified
+(expand, then trigsimp); for large ones the first entries are printed as derived, with the op counts.
 Base parameters are shown when the model's manifest (``generated/<name>/manifest.json``) has them.
 
 Markdown entries are SymPy text (``sympy.sympify`` reads them back with the listed symbols);
@@ -21,12 +21,12 @@ from modelgen.algorithms.kinematics import link_placements, world_placements
 from modelgen.algorithms.lagrangian import coriolis_matrix, gravity_vector
 from modelgen.algorithms.mass_matrix import mass_matrix
 from modelgen.codegen.text import markdown
-from modelgen.ir import Arg, Routine, lower
-from modelgen.model.symbols import make_symbols
-from modelgen.model.tree import build_tree
+from modelgen.ir import Arg, lower
+from modelgen.model.resolve import build_model
 from modelgen.spec.expr import evaluate
 from modelgen.spec.load import load_spec
 from modelgen.spec.names import kernel_stem
+from modelgen.symbolic import routine_to_sympy
 
 FORMATS = ("markdown", "latex")
 SIMPLIFY_MAX_NQ = 3  # simplify every entry up to this many joints ...
@@ -35,53 +35,27 @@ LARGE_ENTRIES = 3  # entries printed per matrix for a large model
 LARGE_CHARS = 3000  # longest entry printed for a large model (longer ones end in " …")
 LARGE_TREE = 4000  # entries whose expression tree (CSE undone) is larger are not printed
 
-_OPS = {
-    "add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b, "div": lambda a, b: a / b,
-    "neg": lambda a: -a, "sq": lambda a: a ** 2, "twice": lambda a: 2 * a, "inv": lambda a: 1 / a,
-    "pow": lambda a, b: a ** b, "assign": lambda a: a, "sin": sp.sin, "cos": sp.cos, "tan": sp.tan,
-    "exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt, "asin": sp.asin, "acos": sp.acos, "atan": sp.atan,
-    "atan2": sp.atan2, "tanh": sp.tanh, "fabs": sp.Abs, "sign": sp.sign, "fmin": sp.Min, "fmax": sp.Max,
-}
-
-
-def _constant(value: float):
-    """Short decimals as exact rationals (0.5 → 1/2, 9.81 → 981/100), others as floats."""
-    text = repr(float(value))
-    return sp.Rational(text) if len(text) <= 10 and "e" not in text else sp.Float(value)
-
-
-def routine_to_sympy(r: Routine, symbols: list[list]) -> tuple[list[sp.Matrix], list[dict]]:
-    """The outputs of routine ``r`` as SymPy matrices (``symbols[i][k]`` stands for input i, entry
-    k), and per output {(row, col): size of the entry as an expression tree, CSE undone}."""
-    reg: dict[int, object] = {}
-    size: dict[int, int] = {}
-    outs = [sp.zeros(o.shape[0], o.shape[1] if len(o.shape) == 2 else 1) for o in r.outputs]
-    sizes: list[dict] = [{} for _ in r.outputs]
-    for ins in r.body:
-        if ins.op == "input":
-            reg[ins.out], size[ins.out] = symbols[ins.index[0]][ins.index[1]], 1
-        elif ins.op == "const":
-            reg[ins.out], size[ins.out] = _constant(ins.value), 1
-        elif ins.op == "output":
-            k, flat = ins.index
-            cols = outs[k].shape[1]
-            outs[k][flat // cols, flat % cols] = reg[ins.out]
-            sizes[k][(flat // cols, flat % cols)] = size[ins.out]
-        else:
-            reg[ins.out] = _OPS[ins.op](*[reg[a] for a in ins.args])
-            size[ins.out] = 1 + sum(size[a] for a in ins.args)
-    return outs, sizes
-
-
 def model_equations(spec) -> dict:
-    """M, C, G of ``spec`` as SymPy matrices (full joint coordinates), with symbols and op counts."""
-    tree = build_tree(spec)
-    sym = make_symbols(tree)
-    local = link_placements(tree, sym, sym.q)
+    """Derive M, C and G of a spec as SymPy matrices.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        A loaded spec.
+
+    Returns
+    -------
+    dict
+        "M" (n, n), "C" (n, n), "G" (n, 1) SymPy matrices in full joint coordinates (SI units);
+        "M_size" etc.: {(row, col): expression-tree size}; "q", "qd", "p": the SymPy symbols;
+        "ops": op count after CSE per term; "tree": the model's tree.
+    """
+    tree, sym = build_model(spec)
+    local = link_placements(tree, sym.q)
     world = world_placements(tree, local)
-    M = mass_matrix(tree, sym, local)
+    M = mass_matrix(tree, local)
     terms = {"M": (M, ("q",)), "C": (coriolis_matrix(M, sym.q, sym.qd), ("q", "qd")),
-             "G": (gravity_vector(tree, sym, world, sym.q), ("q",))}
+             "G": (gravity_vector(tree, world, sym.q), ("q",))}
     params = list(spec.parameters)
     taken = set(params)
     stems = []  # joint names as symbol names: ASCII identifiers, distinct from each other and from p
@@ -109,11 +83,39 @@ def model_equations(spec) -> dict:
 
 
 def simplify_entry(e):
+    """Simplify one entry for the report.
+
+    Parameters
+    ----------
+    e : sympy.Expr
+        An entry of M, C or G.
+
+    Returns
+    -------
+    sympy.Expr
+        ``factor_terms(trigsimp(expand(e)))``.
+    """
     return sp.factor_terms(sp.trigsimp(sp.expand(e)))
 
 
 def show(spec_path: Path, fmt: str = "markdown", generated: Path = Path("generated")) -> str:
-    """The report text of the spec at ``spec_path`` in ``fmt`` (markdown or latex)."""
+    """Write the equations report of a spec.
+
+    Parameters
+    ----------
+    spec_path : Path
+        The spec file (YAML).
+    fmt : str, optional
+        "markdown" or "latex".
+    generated : Path, optional
+        Folder of built packages; base parameters are listed when
+        ``generated/<name>/manifest.json`` has them.
+
+    Returns
+    -------
+    str
+        The report: symbols, parameters, gravity, op counts, M, C, G and the base parameters.
+    """
     if fmt not in FORMATS:
         raise ValueError(f"format={fmt!r}: expected one of {', '.join(FORMATS)}")
     spec = load_spec(spec_path)
@@ -127,7 +129,7 @@ def show(spec_path: Path, fmt: str = "markdown", generated: Path = Path("generat
     lines += ["## Symbols", "", "| symbol | meaning |", "|---|---|"]
     for j, (qs, qds) in enumerate(zip(eq["q"], eq["qd"])):
         lines.append(f"| `{qs}`, `{qds}` | position and rate of joint {markdown(eq['tree'].joint_names[j])} "
-                     f"({eq['tree'].spec.moving_joints[j].type}) |")
+                     f"({eq['tree'].moving_joints[j].type}) |")
     lines += ["", "## Parameters", "", "| name | default |", "|---|---|"]
     lines += [f"| `{k}` | {float(evaluate(v, spec.parameters)):.6g} |" for k, v in spec.parameters.items()]
     lines += ["", f"Gravity: {tuple(float(evaluate(g, spec.parameters)) for g in spec.gravity)} m/s²", ""]

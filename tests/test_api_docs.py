@@ -1,16 +1,17 @@
 """Every public function of every generated package and every controller documents itself:
-generated functions give shapes and take p=P0; controllers state their law and name their output
-space (python-control's sweep of public functions, in spirit)."""
+generated functions document every argument and the result's shape (parsed by numpydoc) and take
+p=P0; controllers state their law and name their output space (python-control's sweep of public
+functions, in spirit)."""
 
 from __future__ import annotations
 
 import importlib
 import inspect
 import json
-import re
 from pathlib import Path
 
 import pytest
+from numpydoc.docscrape import FunctionDoc
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = sorted(p.name for p in (ROOT / "generated").iterdir() if (p / "manifest.json").is_file())
@@ -22,10 +23,12 @@ def test_generated_functions_are_documented(name):
     public = [f for n, f in vars(pkg).items() if inspect.isfunction(f) and not n.startswith("_")]
     assert len(public) >= 10
     for fn in public:
-        doc = inspect.getdoc(fn) or ""
-        assert doc, fn.__name__
-        assert re.search(r"\((\.\.\.|\d)", doc) or "shape" in doc, (fn.__name__, doc)  # a shape
+        doc = FunctionDoc(fn)  # numpydoc's parser (tests/test_docstrings.py runs its validator)
+        returns = doc["Returns"]
+        assert len(returns) == 1 and returns[0].type.startswith("ndarray, shape ("), (fn.__name__, returns)
+        documented = [p.name for p in doc["Parameters"]]
         params = inspect.signature(fn).parameters
+        assert documented == list(params), (fn.__name__, documented)
         assert "p" in params and params["p"].default is pkg.P0, fn.__name__
     kernels = {k["name"] for k in json.loads((ROOT / "generated" / name / "manifest.json").read_text())["kernels"]}
     assert {"M", "C", "G", "tau", "forward_dynamics", "Yd", "jacobian_dot_tip"} <= kernels

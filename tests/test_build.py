@@ -128,3 +128,53 @@ def test_verify_cli_prints_table():
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "| M |" in r.stdout and "yes" in r.stdout
+
+
+def test_legacy_shared_support_is_removed_once_no_package_needs_it(tmp_path):
+    """Output folders of older generators held ``_support.py``/``_c_support.py`` beside the
+    packages; a package kept after a failed rebuild still imports them, so they go only when
+    every package is self-contained."""
+    spec = tmp_path / "arm.yaml"
+    spec.write_text((ROOT / "specs/seed003_planar_arm.yaml").read_text())
+    out = tmp_path / "gen"
+    out.mkdir()
+    legacy = {"_support.py": '"""Argument checks ...\n\nDO NOT EDIT: written by modelgen.\n"""\n',
+              "_c_support.py": '"""DO NOT EDIT: copied by modelgen build from modelgen/codegen/c_runtime.py.\n"""\n'}
+    for name, text in legacy.items():
+        (out / name).write_text(text)
+    old = out / "old_model"  # an older package whose spec is not built this time
+    old.mkdir()
+    (old / "__init__.py").write_text("from .._support import call as _call, select as _select\n")
+    assert build([spec], out, verify=False, log=lambda m: None).built == ["seed003_planar_arm"]
+    assert all((out / name).is_file() for name in legacy)
+    (old / "__init__.py").unlink()
+    old.rmdir()
+    assert build([spec], out, verify=False, log=lambda m: None, force=True).built == ["seed003_planar_arm"]
+    assert not any((out / name).exists() for name in legacy)
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["__init__.py", "seed003_planar_arm"]
+
+
+def test_a_model_named_like_a_package_module_is_no_neighbour_problem(tmp_path):
+    """Support modules live inside each package: a model called ``c_backend`` or ``support`` sits
+    beside others without shadowing anything they import."""
+    text = (ROOT / "specs/seed003_planar_arm.yaml").read_text()
+    specs = []
+    for name in ("support", "c_backend", "kernels"):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(text.replace("name: seed003_planar_arm", f"name: {name}"))
+        specs.append(path)
+    out = tmp_path / "models"
+    assert sorted(build(specs, out, verify=False, log=lambda m: None).built) == ["c_backend", "kernels", "support"]
+    code = ("import numpy as np\nfrom models import support, c_backend, kernels\n"
+            "print(float(abs(support.M(np.ones(2)) - kernels.M(np.ones(2))).max()), c_backend.NAME)")
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == ["0.0", "c_backend"]
+
+
+def test_printers_are_found_by_name_in_a_fresh_process():
+    code = ("from modelgen.codegen import printer\n"
+            "print(printer('c').name, printer('numpy').name)\n"
+            "try:\n    printer('fortran')\nexcept KeyError as e:\n    print('unknown' in str(e))\n")
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert res.stdout.split() == ["c", "numpy", "True"]

@@ -28,7 +28,7 @@ from modelgen.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 NAME, NAME_B = "seed003_planar_arm", "arm_b"
 TEXT = (ROOT / "specs/seed003_planar_arm.yaml").read_text()
-SUPPORT = ("__init__.py", "_c_support.py", "_support.py")
+SUPPORT = ("__init__.py",)  # beside the packages; each package holds its own support modules
 QUIET = dict(verify=False, compile_c=False, log=lambda m: None)
 
 
@@ -103,21 +103,21 @@ def _recover(out: Path, refs) -> list[str]:
 
 def _killed_case(tmp_path, refs) -> Path:
     out = _old_copy(refs, tmp_path / "gen")
-    with open(out / "_support.py", "a") as fh:  # as written by an older generator: rewritten by the build
-        fh.write("# older support file\n")
+    with open(out / "__init__.py", "a") as fh:  # as written by an older generator: rewritten by the build
+        fh.write("# older top-level file\n")
     return out
 
 
 @pytest.mark.parametrize("phase", KILL_PHASES)
 def test_kill_at_phase_leaves_old_or_new_package(tmp_path, refs, phase):
     out = _killed_case(tmp_path, refs)
-    old_support = (out / "_support.py").read_bytes()
+    old_support = (out / "__init__.py").read_bytes()
     r = subprocess.run(_cmd(refs.new_spec, out), cwd=ROOT, env=_env(**{mb.KILL_ENV: phase}), capture_output=True)
     assert r.returncode == -signal.SIGKILL, r.stdout + r.stderr  # the hook fired
     assert _state(out, refs) == ("new" if phase == "exchanged" else "old")
-    assert (out / "_support.py").read_bytes() in (old_support, refs.support["_support.py"])
+    assert (out / "__init__.py").read_bytes() in (old_support, refs.support["__init__.py"])
     assert (out / mb.LOCK_NAME).exists()  # the dead build's lock file, its lock gone with it
-    leftovers = [p.name for p in out.iterdir() if p.name.startswith((".stage-", "._support.py."))]
+    leftovers = [p.name for p in out.iterdir() if p.name.startswith((".stage-", ".__init__.py."))]
     assert bool(leftovers) == (phase != "locked"), leftovers
     lines = _recover(out, refs)
     assert any("leftover" in line for line in lines) == bool(leftovers), lines
@@ -278,7 +278,7 @@ def test_damaged_output_is_rebuilt(tmp_path, refs, damage):
 
 
 def test_compile_package_survives_missing_c_files(tmp_path, refs):
-    from modelgen.codegen.c_package import compile_package
+    from modelgen.build import compile_package
     pkg = tmp_path / NAME
     shutil.copytree(refs.new_out / NAME, pkg)
     (pkg / f"{NAME}.c").unlink()
@@ -287,7 +287,7 @@ def test_compile_package_survives_missing_c_files(tmp_path, refs):
 
 
 def _crash_for(monkeypatch, name: str, exc: BaseException) -> None:
-    import modelgen.model.derive as derive_module
+    import modelgen.derive as derive_module
     real = derive_module.derive
 
     def derive(spec, *a, **k):

@@ -20,7 +20,8 @@ from modelgen.build import build, default_specs, import_staged
 from modelgen.codegen import c_runtime
 from modelgen.codegen.c_printer import print_function, signature
 from modelgen.crosscheck.verify import failures, verify_package
-from modelgen.model.derive import derive
+from modelgen.ir_passes import hoist_input_trig
+from modelgen.derive import derive
 from modelgen.spec.load import load_spec
 from tests.chains import chain_yaml
 
@@ -65,16 +66,15 @@ void pendulum_M_batch(size_t n, const double *q, size_t q_step, const double *p,
 
 void pendulum_G(const double *q, const double *p, double *out)
 {
-    double w0, w1, w2, w3;
-    const double w4 = cos(q[0]);
-    w0 = q[0];
-    w0 = w4;
+    double w0, w1, w2, w3, w4, w5;
+    w4 = q[0];
+    w5 = cos(w4);
     w1 = (-9.81);
     w2 = p[1];
     w3 = p[0];
     w2 = w2 * w3;
     w1 = w1 * w2;
-    w0 = w0 * w1;
+    w0 = w5 * w1;
     out[0] = w0;
 }
 
@@ -120,8 +120,10 @@ def test_golden_pendulum_gravity_text():
         path.write_text(PENDULUM)
         model = derive(load_spec(path, "pendulum.yaml"))
     by_name = {r.name: r for r in model.routines}
-    # M = iyy + m l² (q unused); G = dP/dq = -g m l cos q for a COM at (l, 0, 0) turning about y
-    assert print_function("pendulum", by_name["M"]) + "\n" + print_function("pendulum", by_name["G"]) == GOLDEN
+    # M = iyy + m l² (q unused); G = dP/dq = -g m l cos q for a COM at (l, 0, 0) turning about y;
+    # printed as the C writer prints them: after the trig-hoisting pass (cos q first, no dead stores)
+    M, G = (hoist_input_trig(by_name[n]) for n in ("M", "G"))
+    assert print_function("pendulum", M) + "\n" + print_function("pendulum", G) == GOLDEN
     assert signature("pendulum", by_name["G"]) == "void pendulum_G(const double *q, const double *p, double *out)"
 
 
@@ -132,7 +134,7 @@ def test_every_shipped_model_compiles_strict_and_matches_numpy(shipped):
     for name in names:
         pkg = import_staged(out, name)
         lib, k = pkg.c_backend.LIBRARY, pkg._k
-        check = importlib.import_module(pkg.__name__.rpartition(".")[0] + "._support").real_array
+        check = importlib.import_module(pkg.__name__ + "._support").real_array
         for r in derive(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml")).routines:
             single, batch = lib.single(r.name, len(r.inputs) + 1), lib.batch(r.name, len(r.inputs))
             shape, ins = r.outputs[0].shape, [(a.name, a.size) for a in r.inputs]
@@ -272,7 +274,7 @@ def test_two_builds_give_identical_c(shipped, tmp_path):
     build([spec], tmp_path, verify=False, log=lambda m: None)
     for f in ("seed000_finger.h", "seed000_finger.c", "example.c", "c_backend.py"):
         assert (tmp_path / "seed000_finger" / f).read_bytes() == (out / "seed000_finger" / f).read_bytes(), f
-    assert (tmp_path / "_c_support.py").read_bytes() == (out / "_c_support.py").read_bytes()
+    assert (tmp_path / "seed000_finger" / "_c_support.py").read_bytes() == (out / "seed000_finger" / "_c_support.py").read_bytes()
     text = (out / "seed000_finger" / "seed000_finger.c").read_text()
     assert "DO NOT EDIT" in text.splitlines()[2] and load_spec(spec).sha256 in text.splitlines()[2]
 
@@ -292,25 +294,29 @@ def test_standalone_example_builds_with_plain_cc(shipped, tmp_path):
 
 
 def test_clean_clone_compiles_on_first_use_without_casadi_or_sympy(shipped, tmp_path):
-    """No .so in the package (as after git clone): the C backend compiles into the user cache."""
+    """No .so in the package (as after git clone), the package folder alone copied into another
+    project: it imports as ``from models import X`` and as ``import X``, and its C backend compiles
+    into the user cache from wherever the folder lies."""
     out, _ = shipped
-    gen = tmp_path / "gen"
-    gen.mkdir()
-    for f in ("__init__.py", "_support.py", "_c_support.py"):
-        shutil.copy(out / f, gen / f)
-    shutil.copytree(out / "seed003_planar_arm", gen / "seed003_planar_arm",
+    models = tmp_path / "project" / "models"  # a plain folder: no __init__.py, no support modules
+    shutil.copytree(out / "seed003_planar_arm", models / "seed003_planar_arm",
                     ignore=shutil.ignore_patterns("*.so", "__pycache__"))
-    code = ("import sys; sys.modules['casadi'] = None; sys.modules['sympy'] = None; sys.modules['modelgen'] = None\n"
-            "from gen import seed003_planar_arm as a\n"
-            "print(a.c_backend.LIBRARY.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()))")
-    env = dict(os.environ, MODELGEN_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(tmp_path))
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
-    assert res.returncode == 0, res.stderr
-    assert res.stdout.split() == ["cache", "0.0"]
+    check = ("import sys; sys.modules['casadi'] = None; sys.modules['sympy'] = None; sys.modules['modelgen'] = None\n"
+             "{imp}\n"
+             "print(a.c_backend.LIBRARY.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()))")
+    env = dict(os.environ, MODELGEN_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(tmp_path / "project"))
+    for imp, path in (("from models import seed003_planar_arm as a", tmp_path / "project"),
+                      ("import seed003_planar_arm as a", models)):
+        env["PYTHONPATH"] = str(path)
+        res = subprocess.run([sys.executable, "-c", check.format(imp=imp)], capture_output=True, text=True, env=env,
+                             cwd=tmp_path)
+        assert res.returncode == 0, res.stderr
+        assert res.stdout.split() == ["cache", "0.0"]
     assert len(list((tmp_path / "cache").glob("_seed003_planar_arm.*.so"))) == 1
     env["CC"] = "no-such-compiler-xyz"
     env["MODELGEN_CACHE"] = str(tmp_path / "empty-cache")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
+    res = subprocess.run([sys.executable, "-c", check.format(imp="import seed003_planar_arm as a")],
+                         capture_output=True, text=True, env=env, cwd=tmp_path)
     assert res.returncode != 0 and "no C compiler found" in res.stderr and "NumPy functions" in res.stderr
 
 

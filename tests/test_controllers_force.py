@@ -17,7 +17,7 @@ from runtime.controllers.max_torque_force import MaxTorqueForce, OneSidedPI, Pse
 from runtime.controllers.position_force import PositionForce
 from runtime.sim.api import Measurement, Reference
 
-EKF_KW = dict(inertia=2e-4, dt=1e-3, Q=[1e-10, 1e-6, 1e-6, 1e-12, 1e-11], R=[1e-10, 1e-8], smoothing=0.02)
+EKF_KW = dict(inertia=2e-4, period=1e-3, Q=[1e-10, 1e-6, 1e-6, 1e-12, 1e-11], R=[1e-10, 1e-8], smoothing=0.02)
 A1 = np.asarray(F1.ACTUATION)
 K1, JM1, BM1 = np.asarray(F1.elastic_params()).T
 P4 = params(F4, g=0.0)
@@ -68,7 +68,7 @@ def test_ekf_rejects_bad_covariances():
     for over in bad:
         with pytest.raises(ValueError, match="covariance"):
             FrictionEKF(**{**EKF_KW, **over})
-    for name, val in (("inertia", 0.0), ("dt", -1e-3), ("smoothing", 0.0)):
+    for name, val in (("inertia", 0.0), ("period", -1e-3), ("smoothing", 0.0)):
         with pytest.raises(ValueError, match=name):
             FrictionEKF(**{**EKF_KW, name: val})
     with pytest.raises(ValueError, match="sign"):
@@ -97,7 +97,7 @@ def test_ekf_freeze_keeps_b_c_at_rest():
 # -- impedance ----------------------------------------------------------------------------------
 def test_joint_impedance_one_step_hand_value():
     Kd, Dd = 0.5, 0.01
-    c = JointImpedance(model=F1, K_d=Kd, D_d=Dd)
+    c = JointImpedance(model=F1, K_q=Kd, D_q=Dd)
     q_d, qd_d = np.array([0.1, 0.3, 0.5]), np.array([0.0, 0.2, -0.1])
     th, thd = np.array([0.25, 0.35, 0.48]), np.array([0.1, 0.2, 0.0])
     phi = A1 @ q_d
@@ -107,7 +107,7 @@ def test_joint_impedance_one_step_hand_value():
     y = Measurement(q=np.zeros(3), qd=np.zeros(3), extra={"theta": th, "theta_d": thd})
     assert np.allclose(c.update(0.0, y, Reference(q_d, qd_d, np.zeros(3))), u_hand, rtol=1e-12)
     # joint-torque feedback u = J_m/J_c u_c + (1 − J_m/J_c) τ_s
-    cf = JointImpedance(model=F1, K_d=Kd, D_d=Dd, J_c=1e-4)
+    cf = JointImpedance(model=F1, K_q=Kd, D_q=Dd, J_c=1e-4)
     tau_s = np.array([0.01, -0.02, 0.005])
     y.extra["tau_sensor"] = tau_s
     r = JM1 / 1e-4
@@ -116,7 +116,7 @@ def test_joint_impedance_one_step_hand_value():
 
 def test_joint_impedance_setpoint_is_the_loaded_equilibrium():
     """At the link target with the spring carrying gravity, the command equals the spring torque."""
-    c = JointImpedance(model=F1, K_d=2.0, D_d=0.02)
+    c = JointImpedance(model=F1, K_q=2.0, D_q=0.02)
     q_d = np.array([0.2, 0.6, 0.9])
     phi = A1 @ q_d
     tau_s = F1.G_drive(phi)                       # link statics: spring torque = gravity (motor space)
@@ -126,10 +126,10 @@ def test_joint_impedance_setpoint_is_the_loaded_equilibrium():
 
 
 def test_impedance_rejects_bad_gains():
-    with pytest.raises(ValueError, match="K_d"):
-        JointImpedance(model=F1, K_d=15.0, D_d=0.01)
-    with pytest.raises(ValueError, match="D_d"):
-        JointImpedance(model=F1, K_d=1.0, D_d=-0.01)
+    with pytest.raises(ValueError, match="K_q"):
+        JointImpedance(model=F1, K_q=15.0, D_q=0.01)
+    with pytest.raises(ValueError, match="D_q"):
+        JointImpedance(model=F1, K_q=1.0, D_q=-0.01)
     with pytest.raises(ValueError, match="K_x"):
         CartesianImpedance(model=F1, K_x=[1300, 0, 1300], D_x=5.0)
     with pytest.raises(ValueError, match="gravity"):
@@ -165,7 +165,7 @@ def test_impedance_no_nan_for_finite_inputs():
     rng = np.random.default_rng(2)
     obs = FrictionObserverBank(inertia=JM1, damping=BM1, freeze_below=0.1,
                                **{k: v for k, v in EKF_KW.items() if k != "inertia"})
-    for ctrl in (JointImpedance(model=F1, K_d=0.5, D_d=0.01, friction=obs),
+    for ctrl in (JointImpedance(model=F1, K_q=0.5, D_q=0.01, friction=obs),
                  CartesianImpedance(model=F1, K_x=1300, D_x=8.0)):
         for _ in range(200):
             y = Measurement(np.zeros(3), np.zeros(3), {"theta": rng.normal(size=3) * 3,
@@ -206,7 +206,7 @@ def test_quasi_static_iteration_converges_to_the_fixed_point():
 
 # -- max-torque / position-based force control --------------------------------------------------
 def test_one_sided_pi_hand_values_and_anti_windup():
-    pi = OneSidedPI(k_p=0.2, k_i=20.0, dt=0.01, limit=0.3, n=2)
+    pi = OneSidedPI(K_p=0.2, K_i=20.0, period=0.01, limit=0.3, n=2)
     out = pi.step(np.array([0.05, -0.05]))
     assert np.allclose(out, [0.2 * 0.05 + 0.2 * 0.05, 0.0])
     assert np.all(pi.I >= 0)
@@ -215,21 +215,21 @@ def test_one_sided_pi_hand_values_and_anti_windup():
     assert np.allclose(out, [0.3, 0.0]) and pi.I[0] <= 0.3 and pi.I[1] == 0.0
     out = pi.step(np.array([-0.2, 0.2]))               # error reverses: leaves saturation at once
     assert out[0] < 0.3 and out[1] > 0.0
-    with pytest.raises(ValueError, match="k_i"):
-        OneSidedPI(k_p=0.2, k_i=0.0, dt=0.01, limit=0.3, n=2)
-    with pytest.raises(ValueError, match="k_p"):
-        OneSidedPI(k_p=-1.0, k_i=1.0, dt=0.01, limit=0.3, n=2)
+    with pytest.raises(ValueError, match="K_i"):
+        OneSidedPI(K_p=0.2, K_i=0.0, period=0.01, limit=0.3, n=2)
+    with pytest.raises(ValueError, match="K_p"):
+        OneSidedPI(K_p=-1.0, K_i=1.0, period=0.01, limit=0.3, n=2)
 
 
 def test_max_torque_one_step_hand_value():
-    c = MaxTorqueForce(model=F4, p=P4, k_f=4.0, k_p=0.2, k_i=20.0, dt=0.01, tau_limit=0.3)
+    c = MaxTorqueForce(model=F4, p=P4, K_f=4.0, K_p=0.2, K_i=20.0, period=0.01, tau_limit=0.3)
     q = np.array([0.0, 0.5, 0.5])
     n = np.array([1.0, 0.0, -0.3]) / np.linalg.norm([1.0, 0.0, -0.3])
     F_d, F_c = 1.2 * n, 0.7 * n
     q_d, tau_max = c.law(q, F_c, F_d)
     J = F4.jacobian_reduced(q, P4)[:3]
     tau_d = J.T @ F_d
-    assert np.allclose((q_d - q)[1:], 4.0 * tau_d[1:], rtol=1e-3)        # q_d − q_c ≈ k_f Jᵀ F_d
+    assert np.allclose((q_d - q)[1:], 4.0 * tau_d[1:], rtol=1e-3)        # q_d − q_c ≈ K_f Jᵀ F_d
     assert q_d[0] == q[0]                                                  # j4 unloaded: held
     e = np.sign(tau_d) * (J.T @ (F_d - F_c))
     assert np.allclose(tau_max[1:], (0.2 + 20.0 * 0.01) * e[1:])
@@ -237,7 +237,7 @@ def test_max_torque_one_step_hand_value():
 
 
 def test_max_torque_min_offset_and_nonnegative_tau_max():
-    c = MaxTorqueForce(model=F4, p=P4, k_f=0.004, k_p=0.2, k_i=20.0, dt=0.01, tau_limit=0.3, min_offset=0.02)
+    c = MaxTorqueForce(model=F4, p=P4, K_f=0.004, K_p=0.2, K_i=20.0, period=0.01, tau_limit=0.3, min_offset=0.02)
     q = np.array([0.0, 0.5, 0.5])
     q_d, _ = c.law(q, np.zeros(3), np.array([1.0, 0.0, -0.3]))
     assert np.all(np.abs(q_d - q)[1:] >= 0.02 - 1e-12)
@@ -245,31 +245,31 @@ def test_max_torque_min_offset_and_nonnegative_tau_max():
     for _ in range(300):
         q_d, tau_max = c.law(rng.uniform(-0.3, 1.2, 3), rng.normal(size=3) * 5, rng.normal(size=3) * 3)
         assert np.all(tau_max >= 0) and np.all(tau_max <= 0.3) and np.all(np.isfinite(q_d))
-    for bad in (dict(k_f=0.0), dict(k_i=-1.0), dict(tau_limit=[0.3, -0.1, 0.3]), dict(min_offset=-1.0)):
+    for bad in (dict(K_f=0.0), dict(K_i=-1.0), dict(tau_limit=[0.3, -0.1, 0.3]), dict(min_offset=-1.0)):
         with pytest.raises(ValueError, match=list(bad)[0]):
-            MaxTorqueForce(**{**dict(model=F4, p=P4, k_f=4.0, k_p=0.2, k_i=20.0, dt=0.01, tau_limit=0.3), **bad})
+            MaxTorqueForce(**{**dict(model=F4, p=P4, K_f=4.0, K_p=0.2, K_i=20.0, period=0.01, tau_limit=0.3), **bad})
 
 
 def test_position_force_one_step_hand_value():
-    c = PositionForce(model=F4, p=P4, k_p=1e-4, k_i=3e-3, dt=0.01, tau_limit=0.3)
+    c = PositionForce(model=F4, p=P4, K_p=1e-4, K_i=3e-3, period=0.01, tau_limit=0.3)
     q = np.array([0.0, 0.5, 0.5])
     X0 = F4.fk_reduced(q, P4)[:3, 3]
     e = np.array([0.5, 0.0, -0.2])
     q_d, tau = c.law(q, np.zeros(3), e)
-    assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e, atol=1e-9)   # ΔX_0 = k_p e
+    assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e, atol=1e-9)   # ΔX_0 = K_p e
     q_d, _ = c.law(q, np.zeros(3), e)
     assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e + 3e-3 * 0.01 * e, atol=1e-9)
     assert np.allclose(tau, 0.3)
-    with pytest.raises(ValueError, match="k_i"):
-        PositionForce(model=F4, p=P4, k_p=0.0, k_i=0.0, dt=0.01, tau_limit=0.3)
+    with pytest.raises(ValueError, match="K_i"):
+        PositionForce(model=F4, p=P4, K_p=0.0, K_i=0.0, period=0.01, tau_limit=0.3)
 
 
 def test_pseudo_stiffness_force_law():
-    inner = MaxTorqueForce(model=F4, p=P4, k_f=4.0, k_p=0.2, k_i=20.0, dt=0.01, tau_limit=0.3)
-    g = PseudoStiffnessGrasp(controller=inner, k=150.0)
+    inner = MaxTorqueForce(model=F4, p=P4, K_f=4.0, K_p=0.2, K_i=20.0, period=0.01, tau_limit=0.3)
+    g = PseudoStiffnessGrasp(controller=inner, K_x=150.0)
     q = np.array([0.0, 0.5, 0.5])
     X0 = F4.fk_reduced(q, P4)[:3, 3] + np.array([8e-3, 0.0, 0.0])
     cmd = g.update(0.0, Measurement(q, np.zeros(3), {"force": np.zeros(3)}), Reference(X0, np.zeros(3), np.zeros(3)))
     assert np.allclose(g.last_F_d, [1.2, 0.0, 0.0]) and cmd.shape == (6,) and np.all(cmd[3:] >= 0)
-    with pytest.raises(ValueError, match="k"):
-        PseudoStiffnessGrasp(controller=inner, k=0.0)
+    with pytest.raises(ValueError, match="K_x"):
+        PseudoStiffnessGrasp(controller=inner, K_x=0.0)

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from modelgen.experiments import MODULES, run_experiment
+from experiments import MODULES, run_experiment
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from modelgen.experiments import MODULES, run_experiment
+from experiments import MODULES, run_experiment
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +113,14 @@ def test_arms_bounded_and_reachability(arms):
             assert np.isfinite(m["tau_peak_Nm"]) and m["tau_peak_Nm"] < 1e4, (task, kind)
     reach = res["notes"][0]
     assert "robot 1:" in reach and "robot 2:" in reach and "robot 3:" not in reach and "infeasible" in reach
+
+
+def test_cli_experiment_without_the_experiments_package(monkeypatch, capsys):
+    """modelgen imports experiments/ lazily; without it the command fails with a clear message."""
+    import sys
+
+    from modelgen.cli import main
+
+    monkeypatch.setitem(sys.modules, "experiments", None)  # import raises ModuleNotFoundError
+    assert main(["experiment", "--list"]) == 2
+    assert "needs the experiments package" in capsys.readouterr().err

@@ -69,7 +69,7 @@ from modelgen.cli import main
 from modelgen.errors import SpecError
 from modelgen.spec.load import load_spec
 
-for _module in ("modelgen.build", "modelgen.model.derive", "modelgen.codegen.package", "modelgen.crosscheck.verify",
+for _module in ("modelgen.build", "modelgen.derive", "modelgen.codegen.package", "modelgen.crosscheck.verify",
                 "modelgen.spec.urdf", "pinocchio"):  # imported once here, not in every forked child
     try:
         __import__(_module)

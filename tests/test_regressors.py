@@ -260,7 +260,7 @@ kinematic_parameters: [r1, a]
 
 def test_kinematic_parameter_angle_is_rejected(tmp_path):
     from modelgen.build import build
-    from modelgen.model.derive import derive
+    from modelgen.derive import derive
     path = tmp_path / "bad.yaml"
     path.write_text(ANGLE_SPEC)
     with pytest.raises(SpecError, match=r"kinematic_parameters\[1\]=a: frame 'tip': the frame velocity is not "

@@ -138,3 +138,43 @@ def test_unknown_format_and_missing_spec(capsys):
         main(["show", str(ARM), "--format", "html"])
     assert main(["show", "no_such.yaml"]) == 2
     assert "no_such.yaml: no such spec file" in capsys.readouterr().err
+
+
+def test_symbolic_interpreter_evaluates_like_casadi():
+    """routine_to_sympy (the one IR → SymPy interpreter) of a lowered expression with every op
+    class the models use equals CasADi's own evaluation at random points."""
+    import casadi as ca
+
+    from modelgen.ir import Arg, lower
+    from modelgen.symbolic import routine_to_sympy, sympy_number
+    x = ca.SX.sym("x", 3)
+    e = ca.vertcat(ca.sin(x[0]) * ca.cos(x[1]) - x[2] ** 2 / (1.5 + x[0] ** 2), ca.sqrt(2 + ca.tanh(x[1])) * 9.81,
+                   ca.sign(x[2]) * 0.1 + ca.atan2(x[0], 2.0) - 1 / (3 + x[1] * x[1]) + ca.exp(-x[2]))
+    r = lower("e", [(Arg("x", (3,)), x)], [(Arg("out", (3,)), e)])
+    xs = sp.symbols("a b c", real=True)
+    for rule in ({}, {"max_den": 100, "digits": 12}):
+        mats, _ = routine_to_sympy(r, [list(xs)], constant=(lambda v: sympy_number(v, **rule)) if rule else None)
+        f = sp.lambdify(xs, mats[0], "numpy")
+        for point in np.random.default_rng(3).uniform(-2, 2, (5, 3)):
+            np.testing.assert_allclose(np.asarray(f(*point), dtype=float).ravel(),
+                                       np.asarray(ca.Function("f", [x], [e])(point)).ravel(), rtol=1e-11)
+
+
+def test_rational_rules():
+    """rational: fractions p/q (q ≤ max_den) come back exactly, within rel when given; short decimal
+    prints are read exactly; anything else is rounded to ``digits`` significant digits."""
+    from fractions import Fraction
+
+    from modelgen.symbolic import rational
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        f = Fraction(int(rng.integers(-500, 500)), int(rng.integers(1, 101)))
+        assert rational(float(f), max_den=100) == f
+        assert rational(float(f) * (1 + 1e-12), max_den=100, rel=1e-9) == f
+        x = float(rng.normal()) * 10 ** int(rng.integers(-3, 3))
+        got = rational(x, max_den=100, digits=12)
+        assert got == Fraction(x).limit_denominator(100) or got == float(f"{x:.12g}")
+        short = len(repr(x)) <= 10 and "e" not in repr(x)
+        assert rational(x, short_decimal=10) == (Fraction(repr(x)) if short else x)
+        assert rational(round(x, 3), short_decimal=10) == Fraction(repr(round(x, 3)))  # |x| < 1e5
+    assert rational(3e-13, max_den=100, zero=1e-12) == 0 and rational(1 / 3, digits=15) == float(f"{1 / 3:.15g}")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from generated import seed000_finger
-from generated._c_support import CompilerNotFound
+from generated.seed000_finger._c_support import CompilerNotFound
 from runtime.sim import (Encoder, ForceSensor, Log, RigidPlant, Sensors, SimulationDiverged,
                          Simulator, VelocityEstimator)
 
@@ -111,3 +111,60 @@ def test_backends_give_the_same_run():
                       control_period=1e-3).run(0.3) for b in ("numpy", "c")]
     np.testing.assert_allclose(logs[0].x, logs[1].x, rtol=0, atol=1e-12)
     assert np.ptp(logs[0].x[:, 0]) > 1e-3
+
+
+def test_multi_simulator_steps_each_plant_as_the_simulator_does():
+    """Two independent plants in one MultiSimulator give, bit for bit, the logs of two
+    Simulator runs (same seeds, no delay); the coupling hook sees every physics step's end time
+    and the new states, the monitor every control instant's true outputs."""
+    from runtime.sim import MultiSimulator
+    from runtime.sim.simulator import zero_reference
+
+    def sensors():
+        return Sensors(encoder=Encoder(resolution=np.deg2rad(0.2), noise_std=1e-3),
+                       velocity=VelocityEstimator(cutoff=50.0))
+
+    def plant(q0):
+        return RigidPlant(seed000_finger, space="drive", q0=q0)
+
+    q0s = ([0.0, 0.1, 0.0], [0.05, -0.1, 0.2])
+    single = [Simulator(plant(q0), _PD(), dt=5e-4, control_period=1e-3, sensors=sensors(), seed=i).run(0.2)
+              for i, q0 in enumerate(q0s)]
+    steps, instants = [], []
+
+    def coupling(t, plants, xs, vs):
+        steps.append((t, [x.copy() for x in xs]))
+
+    multi = MultiSimulator([plant(q0) for q0 in q0s], [_PD(), _PD()], references=[zero_reference((3,))] * 2,
+                           dt=5e-4, control_period=1e-3, sensors=[sensors(), sensors()], coupling=coupling,
+                           monitor=lambda t, outs: instants.append((t, [o["q"].copy() for o in outs])))
+    logs = multi.run(0.2)
+    for a, b in zip(single, logs):
+        for key in ("t", "x", "v", "y_q", "y_qd", "u"):
+            assert np.array_equal(getattr(a, key), getattr(b, key)), key
+    assert len(steps) == 400 and np.isclose(steps[0][0], 5e-4) and np.isclose(steps[-1][0], 0.2)
+    assert np.array_equal(steps[1][1][0], logs[0].x[1])  # after the 2nd step = the next control instant
+    assert [t for t, _ in instants] == list(logs[0].t)
+    assert np.array_equal(instants[3][1][1], logs[1].x[3])
+    with pytest.raises(ValueError, match="one controller"):
+        MultiSimulator([plant(q0s[0])], [], references=[])
+
+
+def test_every_plant_follows_the_plant_protocol():
+    """Every plant class of runtime/sim subclasses api.Plant and implements the required members
+    itself (the optional ones may keep the protocol's defaults)."""
+    import inspect
+
+    import runtime.sim as sim
+    from runtime.sim.api import Plant
+
+    required = ("reset", "initial_state", "begin_step", "accel", "implicit_accel", "end_step", "outputs", "signals")
+    plants = [c for c in vars(sim).values() if inspect.isclass(c) and c.__name__.endswith("Plant") and c is not Plant]
+    assert {c.__name__ for c in plants} == {"RigidPlant", "MultiRigidPlant", "ElasticPlant", "TendonPlant"}
+    for cls in plants:
+        assert Plant in cls.__mro__, cls
+        for name in required:
+            assert getattr(cls, name) is not getattr(Plant, name), (cls.__name__, name)
+    plant = RigidPlant(seed000_finger, space="drive")
+    assert plant.nu_accepted == (plant.nu,) and np.array_equal(plant.default_command(), np.zeros(plant.nu))
+    assert plant.full_command(np.ones(3)) is not None and plant.on_physics_step(0.0, None, None, None) is None

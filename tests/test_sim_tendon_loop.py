@@ -1,7 +1,7 @@
 """Closed-loop tests of the tendon plant's inner JointPositionLoop (seed 004): step tracking to
 within the position dead band, τ_max saturation, and backlash in a reversal.
 
-Gains (not the experiment's): kp_pos 10 /s, kp_vel 0.003 N·m·s/rad, ki_vel 0.2 N·m/rad,
+Gains (not the experiment's): K_p_pos 10 /s, K_p_vel 0.003 N·m·s/rad, K_i_vel 0.2 N·m/rad,
 dz_pos 0.01 rad; the integral on the velocity error carries the loop through the tendon-path
 and joint stiction, which otherwise stalls a small proportional loop short of the band.
 Gravity off (g = 0), model friction on, RK4 at 0.2 ms, loop and control at 1 kHz (every loop
@@ -15,7 +15,7 @@ from conftest import params
 from generated import seed004_tendon_finger as tf
 from runtime.sim import JointPositionLoop, Simulator, TendonPlant
 
-LOOP = dict(kp_pos=10.0, kp_vel=0.003, ki_vel=0.2, dz_pos=0.01)
+LOOP = dict(K_p_pos=10.0, K_p_vel=0.003, K_i_vel=0.2, dz_pos=0.01)
 RES = np.deg2rad(0.2)  # the loop's joint sensor resolution (default)
 
 
@@ -108,13 +108,13 @@ def _closed_loop_radius(loop, actuator_damping, T=1e-3, q0=(0.0, 0.5, 0.5)):
     B = np.vstack([np.zeros((2 * n, n)), Mi[:, n:]])
     E = expm(np.block([[A, B], [np.zeros((n, 5 * n))]]) * T)
     Ad, Bd = E[:4 * n, :4 * n], E[:4 * n, 4 * n:]
-    g = {key: loop.get(key, 0.0) for key in ("kp_pos", "ki_pos", "kp_vel", "ki_vel", "kd_vel")}
+    g = {key: loop.get(key, 0.0) for key in ("K_p_pos", "K_i_pos", "K_p_vel", "K_i_vel", "K_d_vel")}
     sel = lambda i: np.eye(8 * n)[i * n:(i + 1) * n] if i else np.eye(8 * n)[:n]  # noqa: E731
     q, xp = sel(0), np.eye(8 * n)[:4 * n]
     qprev, iq, iw, ewp = (np.eye(8 * n)[(4 + j) * n:(5 + j) * n] for j in range(4))
     eq = -q
-    ew = g["kp_pos"] * eq + g["ki_pos"] * iq - (q - qprev) / T
-    tau = g["kp_vel"] * ew + g["ki_vel"] * iw + g["kd_vel"] * (ew - ewp) / T
+    ew = g["K_p_pos"] * eq + g["K_i_pos"] * iq - (q - qprev) / T
+    tau = g["K_p_vel"] * ew + g["K_i_vel"] * iw + g["K_d_vel"] * (ew - ewp) / T
     S = np.vstack([Ad @ xp + Bd @ tau, q, iq + T * eq, iw + T * ew, ew])
     ev = np.linalg.eigvals(S)
     return np.abs(ev[np.abs(ev - 1) > 1e-7]).max()  # an unused integrator (gain 0) stays at 1
@@ -122,27 +122,27 @@ def _closed_loop_radius(loop, actuator_damping, T=1e-3, q0=(0.0, 0.5, 0.5)):
 
 def test_experiment_inner_loop_linearly_stable_with_gain_margin():
     """The max-torque-force inner loop is stable with a 6 dB margin on the velocity gains; the
-    earlier gains (kp_vel 0.02, b_a 1e-3) are not (they oscillated by ±1 rad under RK4)."""
-    from modelgen.experiments.max_torque_force import LOOP, PLANT
+    earlier gains (K_p_vel 0.02, b_a 1e-3) are not (they oscillated by ±1 rad under RK4)."""
+    from experiments.max_torque_force import LOOP, PLANT
     ba = PLANT.get("actuator_damping", 1e-3)
     assert _closed_loop_radius(LOOP, ba) < 0.999
-    double = {**LOOP, "kp_vel": 2 * LOOP["kp_vel"], "ki_vel": 2 * LOOP.get("ki_vel", 0.0)}
+    double = {**LOOP, "K_p_vel": 2 * LOOP["K_p_vel"], "K_i_vel": 2 * LOOP.get("K_i_vel", 0.0)}
     assert _closed_loop_radius(double, ba) < 1.0
-    assert _closed_loop_radius(dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02), 1e-3) > 1.01
+    assert _closed_loop_radius(dict(K_p_pos=30.0, K_i_pos=200.0, K_p_vel=0.02), 1e-3) > 1.01
 
 
 def test_default_and_test_loops_are_linearly_stable():
-    """The defaults (kp_vel 2e-3, ki_vel 1, actuator damping 1e-2 N·m·s/rad) and this file's LOOP
+    """The defaults (K_p_vel 2e-3, K_i_vel 1, actuator damping 1e-2 N·m·s/rad) and this file's LOOP
     are stable sampled loops: with actuator damping 1e-3 both were not (radius > 1)."""
     d = JointPositionLoop(3)
-    default = dict(kp_pos=float(d.kp_pos[0]), kp_vel=float(d.kp_vel[0]), ki_vel=float(d.ki_vel[0]))
+    default = dict(K_p_pos=float(d.K_p_pos[0]), K_p_vel=float(d.K_p_vel[0]), K_i_vel=float(d.K_i_vel[0]))
     assert _closed_loop_radius(default, 1e-2) < 0.995
     assert _closed_loop_radius(LOOP, 1e-2) < 0.999
     assert _closed_loop_radius(LOOP, 1e-3) > 1.0
 
 
 def _free_step(integrator, dt, duration=1.2):
-    from modelgen.experiments.max_torque_force import LOOP, PLANT, Q0
+    from experiments.max_torque_force import LOOP, PLANT, Q0
     plant = TendonPlant(tf, p=_p(), inner_loop=JointPositionLoop(3, **LOOP), q0=Q0, **PLANT)
     u = np.r_[Q0 + 0.1, [0.3] * 3]  # 0.1 rad on every joint at the experiment's τ_max ceiling
     log = Simulator(plant, _Command(lambda t: u), dt=dt, control_period=1e-3, integrator=integrator).run(duration)
@@ -154,7 +154,7 @@ def test_experiment_inner_loop_step_converged():
     experiment's scheme and step (semi-implicit, 1 ms) and under RK4 at 0.1 ms the joints settle
     (no motion over the last 0.3 s), inside the dead band plus half a sensor count, overshoot
     < 30 %, and the two agree to the band's width."""
-    from modelgen.experiments.max_torque_force import DT, INTEGRATOR, LOOP
+    from experiments.max_torque_force import DT, INTEGRATOR, LOOP
     band = LOOP["dz_pos"] + RES / 2 + 1e-9
     ends = []
     for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):

@@ -127,3 +127,54 @@ def test_contact_sticks_inside_cone_and_slides_outside():
         log = Simulator(plant, dt=1e-4, control_period=1e-3, integrator="semi_implicit").run(0.2)
         out[name] = tf.fk_reduced(log.x[-1], p)[2, 3] - tip[2]
     assert abs(out["inside"]) < 1e-4 < abs(out["outside"])
+
+
+def _two_mass_accel(q, qd, th, thd, u, p, gravity=True, link_load=0.0, f_link=0.0, f_motor=0.0):
+    """Independent two-mass law from M, C, G and elastic_params (seed 001):
+    M q̈ + C q̇ + G = Aᵀ K (θ − A q) + load − f_link, J_m θ̈ + B_m θ̇ + K (θ − A q) = u − f_motor."""
+    A = np.asarray(ef.ACTUATION, dtype=float)
+    K, Jm, Bm = np.asarray(ef.elastic_params(p)).T
+    ts = K * (th - A @ q)
+    rhs = A.T @ ts - ef.C(q, qd, p) @ qd - (ef.G(q, p) if gravity else 0.0) + link_load - f_link
+    return np.concatenate([np.linalg.solve(ef.M(q, p), rhs), (u - Bm * thd - ts - f_motor) / Jm])
+
+
+@pytest.mark.parametrize("backend", ["numpy", "c"])
+@pytest.mark.parametrize("gravity", [True, False])
+def test_elastic_plant_is_the_generated_law(backend, gravity):
+    """ElasticPlant's v̇ (the generated elastic_state_derivative_nofriction) equals the two-mass
+    law assembled here from M, C, G and elastic_params, without friction, with sliding
+    friction (its force entering as tau_link and τ_m), and with a contact force; and the
+    semi-implicit right-hand side diag(M, J_m) v̇ agrees too."""
+    from runtime.sim.backend import select_backend
+    try:
+        select_backend(ef, backend)
+    except Exception as exc:  # no C compiler on this machine
+        pytest.skip(f"backend {backend}: {exc}")
+    rng = np.random.default_rng(7)
+    p = np.asarray(ef.P0, dtype=float)
+    n = ef.NQ
+    for friction in (None, "model"):
+        plant = ElasticPlant(ef, friction=friction, gravity=gravity, backend=backend)
+        for _ in range(5):
+            x, v, u = rng.normal(size=2 * n), rng.normal(size=2 * n), rng.normal(size=n) * 0.1
+            f = np.zeros(2 * n)
+            if plant.friction is not None:
+                plant.friction.begin_step(v, lambda: np.eye(2 * n), np.zeros(2 * n))  # |v| > 0: all slide
+                assert not plant.friction.any_stuck
+                f = plant.friction.force(v)
+            ref = _two_mass_accel(x[:n], v[:n], x[n:], v[n:], u, p, gravity, f_link=f[:n], f_motor=f[n:])
+            np.testing.assert_allclose(plant.accel(x, v, u), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+            Mf, r = plant._mass_rhs(x, v, u)
+            ref0 = _two_mass_accel(x[:n], v[:n], x[n:], v[n:], u, p, gravity)
+            np.testing.assert_allclose(np.linalg.solve(Mf, r), ref0, rtol=1e-12, atol=1e-12 * np.abs(ref0).max())
+    x, v, u = rng.normal(size=2 * n) * 0.3, rng.normal(size=2 * n), rng.normal(size=n) * 0.1
+    tip = np.asarray(ef.fk(x[:n], p, "tip"))[:3, 3]
+    contact = Contact(point=tip + [0.0, 0.0, 1e-3], normal=[0.0, 0.0, 1.0], stiffness=1e3, damping=1.0, mu=0.5)
+    plant = ElasticPlant(ef, friction=None, gravity=gravity, contact=contact, backend=backend)
+    pos, F = plant.contact_state(x, v)
+    assert np.linalg.norm(F) > 0.1  # 1 mm deep: in contact
+    J = np.asarray(ef.jacobian(x[:n], p, "tip"))[:3]
+    ref = _two_mass_accel(x[:n], v[:n], x[n:], v[n:], u, p, gravity, link_load=J.T @ F)
+    np.testing.assert_allclose(plant.accel(x, v, u), ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_allclose(pos, np.asarray(ef.fk(x[:n], p, "tip"))[:3, 3], rtol=0, atol=1e-15)

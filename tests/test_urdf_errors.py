@@ -14,7 +14,7 @@ from modelgen.cli import main
 from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.errors import SpecError
 from modelgen.spec.load import load_spec
-from modelgen.spec.rotation import rpy_matrix
+from modelgen.rotation import rpy_matrix
 from modelgen.spec.urdf import matrix_rpy
 from modelgen.spec.urdf_xml import MAX_BYTES, MAX_ELEMENTS
 

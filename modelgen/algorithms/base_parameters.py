@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
+
+from modelgen.symbolic import rational
 
 TOL_DEPENDENT = 1e-8  # residual (unit-norm column) below which a column is in the span of the kept ones
 RANK_RTOL = 1e-10  # singular values below RANK_RTOL·s_max (unit-norm columns) are round-off
@@ -33,33 +34,66 @@ WEAK_RTOL = 1e-6  # columns below WEAK_RTOL × the largest norm join the greedy 
 
 
 def numerical_rank(W: np.ndarray) -> int:
-    """Rank of W with unit-norm columns, cutting singular values below RANK_RTOL·s_max.
+    """Return the rank of W with unit-norm columns, cutting singular values below RANK_RTOL·s_max.
 
     NumPy's default cut (s_max·max(m, n)·eps) counts round-off of structurally dependent columns
     as rank on tall regressors (seen on a kinova chain: s = 0.21 then 5.9e-14). Columns that are
     zero to round-off (:func:`zero_columns`) count as zero: scaled to unit norm they would be noise
-    of full rank."""
+    of full rank.
+
+    Parameters
+    ----------
+    W : numpy.ndarray
+        (rows, ncol) stacked regressor.
+
+    Returns
+    -------
+    int
+        The numerical rank.
+    """
     s = np.linalg.svd(_normalized(W), compute_uv=False)
     return int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
 
 
 def zero_columns(W: np.ndarray) -> np.ndarray:
-    """Mask of the columns of W that are zero to round-off: norm ≤ ZERO_RTOL × the largest one.
+    """Find the columns of W that are zero to round-off: norm ≤ ZERO_RTOL × the largest one.
 
     A parameter that no motion excites can still have a column of round-off: its terms cancel in
     exact arithmetic but not in the expression graph (Panda's link 2 first moment along its own
     axis, which is perpendicular to the vertical joint 1: 1e-17 of the largest column). Such columns
     sit at ≤ 1e-15; the smallest genuine ones on the example-robot-data arms are ≥ 1e-7 (kinova's
     link-2 mass, 1.6 mm off the vertical joint 1; so100's first moments reached only through its
-    3.14158 and 1.57079 prints of right angles, 2e-6)."""
+    3.14158 and 1.57079 prints of right angles, 2e-6).
+
+    Parameters
+    ----------
+    W : numpy.ndarray
+        (rows, ncol) stacked regressor.
+
+    Returns
+    -------
+    numpy.ndarray
+        (ncol,) boolean mask.
+    """
     norms = np.linalg.norm(W, axis=0)
     return norms <= ZERO_RTOL * norms.max() if norms.size else np.zeros(0, dtype=bool)
 
 
 @dataclass(frozen=True)
 class BaseParameters:
-    """``indep``/``dep``: column indices; ``monomials``: exponent tuples over ``g`` (len(g) each);
-    ``coef[m]``: (len(indep), len(dep)) coefficients of monomial m, so K(g) = Σ coef[m]·g^m."""
+    """Base parameters θ_base = θ[indep] + K(g) θ[dep] of a regressor.
+
+    Parameters
+    ----------
+    indep, dep : tuple of int
+        Independent and dependent column indices.
+    monomials : tuple of tuple of int
+        Exponent tuples over ``g`` (len(g) each; () the constant).
+    coef : tuple of numpy.ndarray
+        ``coef[m]``: (len(indep), len(dep)) coefficients of monomial m, K(g) = Σ coef[m]·g^m.
+    exact_in_p : bool
+        False when K is the constant K(g0) (the polynomial fit failed its check).
+    """
 
     indep: tuple[int, ...]
     dep: tuple[int, ...]
@@ -68,6 +102,18 @@ class BaseParameters:
     exact_in_p: bool
 
     def K(self, g) -> np.ndarray:
+        """Evaluate K(g) = Σ coef[m]·g^m.
+
+        Parameters
+        ----------
+        g : array_like
+            Geometric parameter values (len of each monomial).
+
+        Returns
+        -------
+        numpy.ndarray
+            (len(indep), len(dep)) K.
+        """
         g = np.asarray(g, dtype=float)
         out = np.zeros((len(self.indep), len(self.dep)))
         for mono, c in zip(self.monomials, self.coef):
@@ -76,12 +122,25 @@ class BaseParameters:
 
 
 def independent_columns(W: np.ndarray, tol: float = TOL_DEPENDENT) -> list[int]:
-    """Left-to-right greedy column basis of W (relative residual > tol keeps a column), in column order.
+    """Choose a left-to-right greedy column basis of W (relative residual > tol keeps a column).
 
     Weakly excited columns (norm below WEAK_RTOL × the largest) are offered last: kept before the
     columns they nearly duplicate, they would carry those in K with huge coefficients that amplify
     their round-off (a joint axis 1.9e-4 off a link axis: Ixx at 4e-8 standing for Iyy and Izz,
-    K ~ 3e7)."""
+    K ~ 3e7).
+
+    Parameters
+    ----------
+    W : numpy.ndarray
+        (rows, ncol) stacked regressor.
+    tol : float, optional
+        Residual of a unit-norm column below which it is in the span of the kept ones.
+
+    Returns
+    -------
+    list of int
+        The kept columns, in column order.
+    """
     norms = np.linalg.norm(W, axis=0)
     weak = norms < WEAK_RTOL * norms.max() if norms.size else np.zeros(0, dtype=bool)
     W = _normalized(W)
@@ -114,19 +173,46 @@ def _solve_K(W: np.ndarray, indep: list[int], dep: list[int]) -> np.ndarray:
 
 
 def snap(x: float, max_den: int = 100, rel: float = 1e-9) -> float:
-    """x rounded to a simple fraction p/q (q ≤ max_den) when within rel, else to 15 digits
-    (12 digits cost 5e-10 relative torque error on badly conditioned random chains)."""
-    if abs(x) < 1e-12:
-        return 0.0
-    f = Fraction(x).limit_denominator(max_den)
-    if abs(float(f) - x) <= rel * max(1.0, abs(x)):
-        return float(f)
-    return float(f"{x:.15g}")
+    """Round a coefficient to a simple fraction, else to 15 significant digits.
+
+    Parameters
+    ----------
+    x : float
+        A coefficient of K.
+    max_den : int, optional
+        Largest denominator q of the fraction p/q.
+    rel : float, optional
+        Relative distance (to max(1, |x|)) within which x is that fraction.
+
+    Returns
+    -------
+    float
+        0.0 below 1e-12, the fraction when within ``rel``, else x to 15 digits (12 digits cost
+        5e-10 relative torque error on badly conditioned random chains); see
+        :func:`modelgen.symbolic.rational`.
+    """
+    return float(rational(x, max_den=max_den, rel=rel, zero=1e-12, digits=15))
 
 
 def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BaseParameters:
-    """Base parameters of a regressor. ``stacked(g)`` returns W (N·n × ncol) at geometric
-    parameters g over a fixed set of states; ``g0`` are the nominal values."""
+    """Find the base parameters of a regressor (module docstring; Gautier & Khalil's grouping).
+
+    Parameters
+    ----------
+    stacked : callable
+        ``stacked(g)`` returns W (N·n × ncol) at geometric parameters g over a fixed set of states.
+    ncol : int
+        Number of regressor columns.
+    g0 : numpy.ndarray
+        Nominal geometric parameters.
+    seed : int, optional
+        Seed of the sampled g.
+
+    Returns
+    -------
+    BaseParameters
+        Independent and dependent columns and K(g).
+    """
     g0 = np.asarray(g0, dtype=float)
     W0 = stacked(g0)
     rank = numerical_rank(W0)

@@ -17,21 +17,46 @@ import casadi as ca
 
 from modelgen.algorithms.inertia import link_inertias
 from modelgen.algorithms.spatial import sx3
-from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 
 def kinetic_energy(M: ca.SX, qd: ca.SX) -> ca.SX:
-    """½ q̇ᵀ M q̇ [J]."""
+    """Compute the kinetic energy T = ½ q̇ᵀ M q̇.
+
+    Parameters
+    ----------
+    M : casadi.SX
+        (n, n) inertia matrix.
+    qd : casadi.SX
+        (n, 1) rates.
+
+    Returns
+    -------
+    casadi.SX
+        (1, 1) T [J].
+    """
     return 0.5 * ca.mtimes([qd.T, M, qd])
 
 
-def potential_energy(tree: Tree, sym: Symbols, world: list) -> ca.SX:
-    """−Σ m gᵀ (p_i + R_i c_i) [J] over the links below a moving joint."""
-    g = sx3([sym.value(v) for v in tree.spec.gravity])
+def potential_energy(tree: Tree, world: list) -> ca.SX:
+    """Compute the potential energy P = −Σ m gᵀ (p_i + R_i c_i) over the links below a moving joint.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    world : list
+        Placements (R, p) of every link in the base frame.
+
+    Returns
+    -------
+    casadi.SX
+        (1, 1) P [J], Pinocchio's zero.
+    """
+    g = sx3(tree.gravity)
     sup = tree.supports()
     total = ca.SX(0)
-    for b, inertia in zip(tree.bodies, link_inertias(tree, sym)):
+    for b, inertia in zip(tree.bodies, link_inertias(tree)):
         if inertia is None or sup[b.index] == 0:
             continue
         m, h, _ = inertia

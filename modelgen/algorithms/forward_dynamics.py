@@ -21,7 +21,20 @@ import casadi as ca
 
 
 def ldlt(M: ca.SX) -> tuple[list[list], list]:
-    """(L as rows of SX entries below the diagonal, D as SX list) with M = L D Lᵀ."""
+    """Factor M = L D Lᵀ entry by entry (no pivoting).
+
+    Parameters
+    ----------
+    M : casadi.SX
+        (n, n) symmetric positive definite matrix.
+
+    Returns
+    -------
+    L : list of list
+        Rows of SX entries, ``L[i][j]`` for j < i (unit diagonal implied).
+    D : list
+        The n diagonal SX entries.
+    """
     n = M.shape[0]
     L = [[None] * n for _ in range(n)]
     D = [None] * n
@@ -39,7 +52,20 @@ def ldlt(M: ca.SX) -> tuple[list[list], list]:
 
 
 def ldlt_solve(M: ca.SX, b: ca.SX) -> ca.SX:
-    """x with M x = b for symmetric positive definite ``M`` (n×n SX) and ``b`` (n SX)."""
+    """Solve M x = b by LDLᵀ and substitution.
+
+    Parameters
+    ----------
+    M : casadi.SX
+        (n, n) symmetric positive definite matrix.
+    b : casadi.SX
+        (n, 1) right-hand side.
+
+    Returns
+    -------
+    casadi.SX
+        (n, 1) x.
+    """
     n = M.shape[0]
     L, D = ldlt(M)
     y = [None] * n
@@ -58,5 +84,20 @@ def ldlt_solve(M: ca.SX, b: ca.SX) -> ca.SX:
 
 
 def forward_dynamics(M: ca.SX, h: ca.SX, tau: ca.SX) -> ca.SX:
-    """q̈ = M⁻¹ (τ − h) [rad/s² or m/s²]; ``h`` collects every non-inertial term."""
+    """Compute the forward dynamics q̈ = M⁻¹ (τ − h).
+
+    Parameters
+    ----------
+    M : casadi.SX
+        (n, n) inertia matrix [kg·m² or kg].
+    h : casadi.SX
+        (n, 1) every non-inertial term (C q̇ + G + friction) [N·m or N].
+    tau : casadi.SX
+        (n, 1) generalized forces [N·m or N].
+
+    Returns
+    -------
+    casadi.SX
+        (n, 1) q̈ [rad/s² or m/s²].
+    """
     return ldlt_solve(M, tau - h)

@@ -9,18 +9,42 @@ from __future__ import annotations
 
 import casadi as ca
 
-from modelgen.model.symbols import Symbols
-from modelgen.spec.types import Friction
+from modelgen.model.types import Friction
 
 
-def friction_torque(frictions: list[Friction], sym: Symbols, qd: ca.SX) -> ca.SX:
+def friction_torque(frictions: list[Friction], qd: ca.SX) -> ca.SX:
+    """Compute τ_f = b q̇ + c sign(q̇) per coordinate.
+
+    Parameters
+    ----------
+    frictions : list of Friction
+        One per coordinate.
+    qd : casadi.SX
+        (n, 1) rates [rad/s or m/s].
+
+    Returns
+    -------
+    casadi.SX
+        (n, 1) friction torque [N·m or N].
+    """
     out = []
     for k, fr in enumerate(frictions):
-        b, c = sym.value(fr.viscous), sym.value(fr.coulomb)
+        b, c = fr.viscous, fr.coulomb
         out.append(b * qd[k] + c * ca.sign(qd[k]))
     return ca.vertcat(*out) if out else ca.SX.zeros(0, 1)
 
 
-def friction_parameters(frictions: list[Friction], sym: Symbols) -> list:
-    """[(viscous, coulomb, static)] per coordinate, as floats or SX of p."""
-    return [(sym.value(f.viscous), sym.value(f.coulomb), sym.value(f.static)) for f in frictions]
+def friction_parameters(frictions: list[Friction]) -> list:
+    """List the friction parameters per coordinate.
+
+    Parameters
+    ----------
+    frictions : list of Friction
+        One per coordinate.
+
+    Returns
+    -------
+    list of tuple
+        (viscous, coulomb, static) per coordinate, floats or SX of p.
+    """
+    return [(f.viscous, f.coulomb, f.static) for f in frictions]

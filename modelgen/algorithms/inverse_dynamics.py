@@ -14,14 +14,30 @@ import casadi as ca
 
 from modelgen.algorithms.inertia import armatures, link_inertias
 from modelgen.algorithms.spatial import cross, dot_axis, scaled_axis, sx3
-from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 
-def inverse_dynamics(tree: Tree, sym: Symbols, local: list, qd: ca.SX, qdd: ca.SX, gravity=True) -> ca.SX:
-    """nq joint forces [N·m or N] for the given rates and accelerations."""
+def inverse_dynamics(tree: Tree, local: list, qd: ca.SX, qdd: ca.SX, gravity=True) -> ca.SX:
+    """Compute τ = M q̈ + C q̇ + G by the recursive Newton–Euler algorithm (Featherstone 2008, §5.3).
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+    qd, qdd : casadi.SX
+        (nq, 1) rates and accelerations.
+    gravity : bool, optional
+        Include G (base acceleration −g).
+
+    Returns
+    -------
+    casadi.SX
+        (nq, 1) joint forces [N·m or N], without friction, with armature · q̈.
+    """
     nb = len(tree.bodies)
-    g = sx3([sym.value(v) for v in tree.spec.gravity]) if gravity else ca.SX.zeros(3, 1)
+    g = sx3(tree.gravity) if gravity else ca.SX.zeros(3, 1)
     w, dw, acc = [ca.SX.zeros(3, 1)] * nb, [ca.SX.zeros(3, 1)] * nb, [None] * nb
     acc[0] = -g
     for b in tree.bodies[1:]:
@@ -38,7 +54,7 @@ def inverse_dynamics(tree: Tree, sym: Symbols, local: list, qd: ca.SX, qdd: ca.S
             else:
                 a_i = a_i + 2 * cross(w_i, rate) + accel
         w[b.index], dw[b.index], acc[b.index] = w_i, dw_i, a_i
-    inertias = link_inertias(tree, sym)
+    inertias = link_inertias(tree)
     f = [ca.SX.zeros(3, 1) for _ in range(nb)]
     n = [ca.SX.zeros(3, 1) for _ in range(nb)]
     for b in tree.bodies[1:]:
@@ -56,7 +72,7 @@ def inverse_dynamics(tree: Tree, sym: Symbols, local: list, qd: ca.SX, qdd: ca.S
         rf = ca.mtimes(rot, f[b.index])
         f[b.parent] = f[b.parent] + rf
         n[b.parent] = n[b.parent] + ca.mtimes(rot, n[b.index]) + cross(p, rf)
-    for k, arm in enumerate(armatures(tree, sym)):
+    for k, arm in enumerate(armatures(tree)):
         if not (isinstance(arm, float) and arm == 0.0):
             tau[k] = tau[k] + arm * qdd[k]
     return ca.vertcat(*tau)

@@ -16,11 +16,37 @@ import casadi as ca
 
 
 def jacobian_time_derivative(J: ca.SX, q: ca.SX, qd: ca.SX) -> ca.SX:
-    """6×nq J̇(q, q̇) [m/s or 1/s per unit rate] of a Jacobian ``J`` given in ``q``."""
+    """Compute J̇(q, q̇) = Σ_k ∂J/∂q_k q̇_k.
+
+    Parameters
+    ----------
+    J : casadi.SX
+        (6, n) Jacobian in ``q``.
+    q, qd : casadi.SX
+        (n, 1) positions and rates.
+
+    Returns
+    -------
+    casadi.SX
+        (6, n) J̇ [m/s or 1/s per unit rate].
+    """
     cols = [ca.jtimes(J[:, k], q, qd) for k in range(J.shape[1])]
     return ca.horzcat(*cols) if cols else ca.SX.zeros(J.shape[0], 0)
 
 
 def classical_acceleration_bias(J: ca.SX, q: ca.SX, qd: ca.SX) -> ca.SX:
-    """J̇ q̇ (6): [classical linear acceleration of the origin m/s²; angular rad/s²] at q̈ = 0."""
+    """Compute the acceleration bias J̇ q̇ = ∂(J q̇)/∂q · q̇.
+
+    Parameters
+    ----------
+    J : casadi.SX
+        (6, n) Jacobian in ``q``.
+    q, qd : casadi.SX
+        (n, 1) positions and rates.
+
+    Returns
+    -------
+    casadi.SX
+        (6, 1) [classical linear acceleration of the origin m/s²; angular rad/s²] at q̈ = 0.
+    """
     return ca.jtimes(ca.mtimes(J, qd), q, qd)

@@ -13,7 +13,15 @@ import numpy as np
 
 
 class NotLinearError(ValueError):
-    """``index`` of the offending kinematic parameter (or None for a constant term) and why."""
+    """The frame velocity is not linear in the kinematic parameters.
+
+    Parameters
+    ----------
+    index : int or None
+        Index into p of the offending kinematic parameter (None: a constant term).
+    reason : str
+        Why, for the error message.
+    """
 
     def __init__(self, index: int | None, reason: str):
         self.index, self.reason = index, reason
@@ -36,9 +44,24 @@ def _vanishes(expr: ca.SX, inputs: list[ca.SX], seed: int = 0) -> bool:
 
 
 def kinematic_regressor(v: ca.SX, p: ca.SX, indices: list[int], state: list[ca.SX]) -> ca.SX:
-    """(3 × len(indices)) Y^k with v = Y^k p[indices]; raises :class:`NotLinearError`.
+    """Compute Y^k = ∂v/∂θ^k with v = Y^k θ^k (Cheah et al. 2006; seed 003 eq. (4)).
 
-    ``v`` is the velocity (3×1) in terms of ``state`` (e.g. [q, qd]) and parameters ``p``."""
+    Parameters
+    ----------
+    v : casadi.SX
+        (3, 1) velocity [m/s] in terms of ``state`` and ``p``.
+    p : casadi.SX
+        (np, 1) parameters.
+    indices : list of int
+        Indices into p of θ^k.
+    state : list of casadi.SX
+        The other inputs of v (e.g. [q, qd]).
+
+    Returns
+    -------
+    casadi.SX
+        (3, len(indices)) Y^k; :class:`NotLinearError` when v is not linear in θ^k.
+    """
     theta = ca.vertcat(*[p[i] for i in indices])
     Yk = ca.jacobian(v, theta)
     inputs = state + [p]

@@ -14,26 +14,41 @@ import casadi as ca
 from modelgen.algorithms.inertia import armatures, link_inertias
 from modelgen.algorithms.kinematics import joint_placement_parts
 from modelgen.algorithms.spatial import cross, dot_axis, moved_inertia, sx3
-from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 
-def composite_inertias(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> tuple[list, dict]:
-    """(m, h, I_o) of the subtree rooted at each body, in that body's frame, and the staged moves.
+def composite_inertias(tree: Tree, local: list, q: ca.SX | None = None) -> tuple[list, dict]:
+    """Compute the composite inertia of every subtree (Featherstone 2008, §6.2, CRBA).
 
     Given ``q``, a revolute joint about a coordinate axis whose origin rotation is a signed
     permutation (URDF/DH frames turned by multiples of 90°) is moved in two stages: the rotation
     about its own axis in double-angle form (:func:`rotated_about_axis`), then the constant
     origin placement, whose ±1/0 coefficients fold. Otherwise through the combined placement.
-    ``staged[b] = (origin placement, subtree b rotated about its axis)`` for the two-stage bodies."""
-    comp = list(link_inertias(tree, sym))
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+    q : casadi.SX or None, optional
+        (nq, 1) joint positions ``local`` was built from (None: no two-stage moves).
+
+    Returns
+    -------
+    comp : list
+        Per body, (m, h (3, 1), I_o (3, 3)) of the subtree rooted at it, in its frame (None: massless subtree).
+    staged : dict
+        ``staged[b] = (origin placement, subtree b rotated about its axis)`` for the two-stage bodies.
+    """
+    comp = list(link_inertias(tree))
     staged: dict[int, tuple] = {}
     for b in reversed(tree.bodies[1:]):
         if comp[b.index] is None:
             continue
         two_stage = q is not None and b.joint.type == "revolute" and _axis_index(b.joint.axis) is not None
         if two_stage:
-            origin = joint_placement_parts(tree, sym, b.index, q)[0]
+            origin = joint_placement_parts(tree, b.index, q)[0]
             two_stage = _signed_permutation(origin[0])
         if two_stage:
             staged[b.index] = origin, rotated_about_axis(b.joint.axis, q[b.coordinate], comp[b.index])
@@ -56,11 +71,28 @@ def _signed_permutation(rot: ca.SX) -> bool:
 
 
 def rotated_about_axis(axis, angle: ca.SX, body: tuple) -> tuple:
-    """(m, R h, R I Rᵀ) for R the rotation by ``angle`` about the coordinate axis e_k (±):
+    """Rotate a body inertia about a coordinate axis e_k (±) by ``angle``: (m, R h, R I Rᵀ).
+
+    With
     with (i, j, k) cyclic, d = I_ii − I_jj, c2 = cos 2θ = 2c² − 1, s2 = sin 2θ = 2sc:
       I'_ii = I_jj + d c² − I_ij s2,  I'_jj = (I_ii + I_jj) − I'_ii  (the trace is invariant),
       I'_ij = d sc + I_ij c2,  I'_ik = c I_ik − s I_jk,  I'_jk = s I_ik + c I_jk,  I'_kk = I_kk
-    (15 operations for the inertia where the product R I Rᵀ takes 30 after folding)."""
+    (15 operations for the inertia where the product R I Rᵀ takes 30 after folding).
+
+    Parameters
+    ----------
+    axis : tuple of 3 float
+        ±e_k.
+    angle : casadi.SX
+        Rotation angle [rad].
+    body : tuple
+        (m, h (3, 1), I_o (3, 3)).
+
+    Returns
+    -------
+    tuple
+        (m, h (3, 1), I_o (3, 3)) rotated.
+    """
     k = _axis_index(axis)
     i, j = (k + 1) % 3, (k + 2) % 3
     m, h, io = body
@@ -81,15 +113,32 @@ def rotated_about_axis(axis, angle: ca.SX, body: tuple) -> tuple:
     return m, hn, new
 
 
-def mass_matrix(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -> ca.SX:
-    """nq×nq symmetric M(q) [kg·m², kg·m, kg]; given ``q`` (the symbols ``local`` was built
-    from) composite inertias move in two stages where that is cheaper (same matrix).
+def mass_matrix(tree: Tree, local: list, q: ca.SX | None = None) -> ca.SX:
+    """Compute the inertia matrix M(q) by the composite rigid-body algorithm (Featherstone 2008, §6.2).
+
+    Given ``q`` (the symbols ``local`` was built from) composite inertias move in two stages
+    where that is cheaper (same matrix).
 
     For a staged joint j the column starts one frame up for free: its own rotation R_z leaves
     a_j fixed, so R_z (I_o a_j, a_j × h) = (I'_o a_j, a_j × h') with (h', I'_o) the rotated
-    composite that the composite pass already formed; only the constant origin remains."""
+    composite that the composite pass already formed; only the constant origin remains.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+    q : casadi.SX or None, optional
+        (nq, 1) joint positions ``local`` was built from.
+
+    Returns
+    -------
+    casadi.SX
+        (nq, nq) symmetric M [kg·m², kg·m, kg], armature on the diagonal.
+    """
     n = tree.nq
-    comp, staged = composite_inertias(tree, sym, local, q)
+    comp, staged = composite_inertias(tree, local, q)
     M = ca.SX.zeros(n, n)
     for b in tree.bodies[1:]:
         if b.coordinate is None or comp[b.index] is None:
@@ -114,7 +163,7 @@ def mass_matrix(tree: Tree, sym: Symbols, local: list, q: ca.SX | None = None) -
             f = ca.mtimes(rot, f)
             n_ = ca.mtimes(rot, n_) + cross(p, f)
             node = body.parent
-    for k, arm in enumerate(armatures(tree, sym)):
+    for k, arm in enumerate(armatures(tree)):
         if not (isinstance(arm, float) and arm == 0.0):
             M[k, k] = M[k, k] + arm
     return M

@@ -33,7 +33,6 @@ import casadi as ca
 
 from modelgen.algorithms.inertia import armatures, link_inertias
 from modelgen.algorithms.spatial import compose, cross, moved_inertia, sx3
-from modelgen.model.symbols import Symbols
 from modelgen.model.tree import Tree
 
 INERTIA_KEYS = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -65,11 +64,23 @@ def _axis(body) -> tuple:
 
 
 def unit_wrenches(v, vr, ar) -> dict:
-    """Wrench (n, f) of each unit inertia parameter (None: identically zero), from f_i above:
+    """Compute the wrench (n, f) of each unit inertia parameter from f_i above.
+
       m:      n = 0,            f = γ,  γ = a_r,lin + ω × v_r,lin
       m·c:    n = h × γ,        f = α_r × h + ω × (ω_r × h)
       I_o:    n = I_o (α_r + ½ ω × ω_r) + ½[ω × I_o ω_r + ω_r × I_o ω],  f = 0
-    (the Jacobi identity removes the rest; v = (ω, ·), v_r = (ω_r, v_r,lin), a_r = (α_r, a_r,lin))."""
+    (the Jacobi identity removes the rest; v = (ω, ·), v_r = (ω_r, v_r,lin), a_r = (α_r, a_r,lin)).
+
+    Parameters
+    ----------
+    v, vr, ar : tuple
+        Spatial velocity, reference velocity and reference acceleration (angular, linear), (3, 1) SX each.
+
+    Returns
+    -------
+    dict
+        Inertia key → (n, f), (3, 1) SX each or None where identically zero.
+    """
     w, u = v
     wr, ur = vr
     al, be = ar
@@ -88,10 +99,26 @@ def unit_wrenches(v, vr, ar) -> dict:
 
 
 def supports(tree: Tree, local: list) -> tuple[list[int], list]:
-    """For every body, its support (itself if it moves, else the nearest moving ancestor, 0 for the
-    base) and its placement in the support's parent-side frame: X_ps for moving bodies (p the
-    parent's support), the constant X_sb for fixed ones. Fixed links are merged into their
-    support as Pinocchio merges them."""
+    """Find every body's support and its placement in the support's parent-side frame.
+
+    The support is the body itself if it moves, else the nearest moving ancestor (0 for the
+    base); the placement is X_ps for moving bodies (p the parent's support), the constant X_sb
+    for fixed ones. Fixed links are merged into their support as Pinocchio merges them.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+
+    Returns
+    -------
+    supports : list of int
+        Per body, its support.
+    placements : list of tuple
+        Per body, (R, p) as above.
+    """
     place = [local[0]]
     for b in tree.bodies[1:]:
         inner = tree.bodies[b.parent].coordinate is None and b.parent != 0
@@ -100,18 +127,45 @@ def supports(tree: Tree, local: list) -> tuple[list[int], list]:
 
 
 def regressor_bodies(tree: Tree) -> list[int]:
-    """Moving bodies that carry θ^d columns: their link or a link fixed to it has an inertia."""
+    """List the moving bodies that carry θ^d columns: their link or a link fixed to it has an inertia.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+
+    Returns
+    -------
+    list of int
+        Body indices, in tree order.
+    """
     sup = tree.supports()
-    massive = {sup[b.index] for b in tree.bodies[1:] if tree.spec.links.get(b.name) is not None}
+    massive = {sup[b.index] for b in tree.bodies[1:] if b.inertia is not None}
     return [b.index for b in tree.bodies[1:] if b.coordinate is not None and b.index in massive]
 
 
 def rigid_body_regressor(tree: Tree, local: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX, gravity: ca.SX,
                          keys: tuple[str, ...] = INERTIA_KEYS) -> ca.SX:
-    """nq × (len(keys)·nbodies) block of Y^d for :func:`regressor_bodies` (module docstring).
+    """Compute the rigid-body block of Y^d (module docstring; Niemeyer & Slotine 1991).
 
-    ``gravity`` is the 3-vector g [m/s²] in base axes; ``keys`` selects inertia columns
-    (the gravity regressor uses the mass and first moments only)."""
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+    qd, qdr, qddr : casadi.SX
+        (nq, 1) rates, reference rates and reference accelerations.
+    gravity : casadi.SX
+        (3, 1) g [m/s²] in base axes.
+    keys : tuple of str, optional
+        Inertia columns per body (the gravity regressor uses the mass and first moments only).
+
+    Returns
+    -------
+    casadi.SX
+        (nq, len(keys)·nbodies) over :func:`regressor_bodies`.
+    """
     nb = len(tree.bodies)
     sup, place = supports(tree, local)
     zero = ca.SX.zeros(3, 1)
@@ -141,11 +195,30 @@ def rigid_body_regressor(tree: Tree, local: list, qd: ca.SX, qdr: ca.SX, qddr: c
     return Y
 
 
-def inertial_parameters(tree: Tree, sym: Symbols, local: list,
+def inertial_parameters(tree: Tree, local: list,
                         keys: tuple[str, ...] = INERTIA_KEYS) -> tuple[list, list[str]]:
-    """(θ entries as floats or SX of p, names "link.key") for :func:`regressor_bodies`: the
-    inertia of each moving link plus every link fixed to it, about its origin, in its axes."""
-    inertias = link_inertias(tree, sym)
+    """List θ^d of :func:`regressor_bodies`.
+
+    Each entry is the inertia of a moving link plus every link fixed to it, about its origin, in
+    its axes.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    local : list
+        Placements (R, p) of every link in its parent (:func:`modelgen.algorithms.kinematics.link_placements`).
+    keys : tuple of str, optional
+        Inertia keys per body (INERTIA_KEYS order).
+
+    Returns
+    -------
+    values : list
+        θ entries, floats or SX of p (SI: kg, kg·m, kg·m²).
+    names : list of str
+        "link.key" per entry.
+    """
+    inertias = link_inertias(tree)
     sup, place = supports(tree, local)
     merged: dict[int, tuple] = {}
     for b in tree.bodies[1:]:
@@ -166,11 +239,35 @@ def inertial_parameters(tree: Tree, sym: Symbols, local: list,
     return values, names
 
 
-def joint_columns(tree: Tree, sym: Symbols, frictions: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX,
+def joint_columns(tree: Tree, frictions: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX,
                   names: tuple[str, ...], with_armature: bool = True) -> tuple[list, list, list[str]]:
-    """Armature and friction columns over the coordinates ``names`` (their rates qd, qdr, qddr):
-    ([column SX (n×1)], [θ entries], [names]). Only declared (non-zero) terms get a column:
-    armature ⇒ q̈_r,k;  viscous ⇒ q̇_r,k;  Coulomb ⇒ sign(q̇_k)."""
+    """Build the armature and friction columns of Y^d over a set of coordinates.
+
+    Only declared (non-zero) terms get a column: armature ⇒ q̈_r,k;  viscous ⇒ q̇_r,k;
+    Coulomb ⇒ sign(q̇_k).
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    frictions : list of Friction
+        One per coordinate.
+    qd, qdr, qddr : casadi.SX
+        (n, 1) rates, reference rates, reference accelerations of the coordinates.
+    names : tuple of str
+        Coordinate names (column labels).
+    with_armature : bool, optional
+        Add the joints' armature columns.
+
+    Returns
+    -------
+    columns : list of casadi.SX
+        (n, 1) each.
+    theta : list
+        The matching θ entries (floats or SX of p).
+    labels : list of str
+        "name.armature", "name.viscous", "name.coulomb".
+    """
     n = len(names)
     cols, theta, labels = [], [], []
 
@@ -179,13 +276,13 @@ def joint_columns(tree: Tree, sym: Symbols, frictions: list, qd: ca.SX, qdr: ca.
         c[k] = x
         return c
     if with_armature:
-        for k, arm in enumerate(armatures(tree, sym)):
+        for k, arm in enumerate(armatures(tree)):
             if not _is_zero(arm):
                 cols.append(unit(k, qddr[k]))
                 theta.append(arm)
                 labels.append(f"{names[k]}.armature")
     for k, fr in enumerate(frictions):
-        b, c = sym.value(fr.viscous), sym.value(fr.coulomb)
+        b, c = fr.viscous, fr.coulomb
         if not _is_zero(b):
             cols.append(unit(k, qdr[k]))
             theta.append(b)

@@ -10,7 +10,7 @@ import math
 
 import casadi as ca
 
-from modelgen.spec.rotation import rpy_entries
+from modelgen.rotation import rpy_entries
 
 # A constant angle within ANGLE_SNAP of a multiple of π/2 is that multiple: URDFs print π/2 and π
 # with 12 digits (1.57079632679, 3.14159265359: 5e-12 and 2e-13 off), which leaves first moments
@@ -21,19 +21,68 @@ ANGLE_SNAP = 1e-10
 
 
 def sx3(values) -> ca.SX:
+    """Stack three numbers or SX scalars as a column.
+
+    Parameters
+    ----------
+    values : sequence
+        Floats or SX scalars.
+
+    Returns
+    -------
+    casadi.SX
+        (len(values), 1).
+    """
     return ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in values])
 
 
 def skew(v: ca.SX) -> ca.SX:
+    """Build the cross-product matrix [v]×.
+
+    Parameters
+    ----------
+    v : casadi.SX
+        (3, 1) vector.
+
+    Returns
+    -------
+    casadi.SX
+        (3, 3) with [v]× w = v × w.
+    """
     return ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
 
 
 def cross(a: ca.SX, b: ca.SX) -> ca.SX:
+    """Compute the cross product a × b entry by entry.
+
+    Parameters
+    ----------
+    a, b : casadi.SX
+        (3, 1) vectors.
+
+    Returns
+    -------
+    casadi.SX
+        (3, 1) a × b.
+    """
     return ca.vertcat(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 def rpy_rotation(rpy) -> ca.SX:
-    """Rz(yaw)·Ry(pitch)·Rx(roll); float angles give a constant matrix."""
+    """Build R = Rz(yaw)·Ry(pitch)·Rx(roll) (URDF convention).
+
+    Float angles give a constant matrix, exact (0, ±1) within ANGLE_SNAP of multiples of π/2.
+
+    Parameters
+    ----------
+    rpy : sequence of 3
+        (roll, pitch, yaw) [rad], floats or SX.
+
+    Returns
+    -------
+    casadi.SX
+        (3, 3) rotation.
+    """
     if all(isinstance(a, (int, float)) for a in rpy):
         return ca.SX([[_snap(x) for x in row] for row in rpy_entries(*rpy, sin=_sin, cos=_cos)])
     e = rpy_entries(*[ca.SX(a) if isinstance(a, (int, float)) else a for a in rpy], sin=ca.sin, cos=ca.cos)
@@ -67,7 +116,22 @@ def _snap(x: float) -> float:
 
 
 def axis_rotation(axis: tuple[float, float, float], angle: ca.SX) -> ca.SX:
-    """Rodrigues: R_ij = a_i a_j + (δ_ij − a_i a_j) cos θ + [a]×_ij sin θ, folded per entry."""
+    """Build the rotation about a constant axis (Rodrigues), folded per entry.
+
+    R_ij = a_i a_j + (δ_ij − a_i a_j) cos θ + [a]×_ij sin θ.
+
+    Parameters
+    ----------
+    axis : tuple of 3 float
+        Unit axis a.
+    angle : casadi.SX
+        θ [rad].
+
+    Returns
+    -------
+    casadi.SX
+        (3, 3) rotation.
+    """
     c, s = ca.cos(angle), ca.sin(angle)
     a = axis
     sk = ((0.0, -a[2], a[1]), (a[2], 0.0, -a[0]), (-a[1], a[0], 0.0))
@@ -92,35 +156,104 @@ def _coef(k: float, x):
 
 
 def compose(a, b):
-    """Placement a∘b = (Ra Rb, Ra pb + pa)."""
+    """Compose two placements: a∘b = (Ra Rb, Ra pb + pa).
+
+    Parameters
+    ----------
+    a, b : tuple
+        Placements (R (3, 3), p (3, 1)).
+
+    Returns
+    -------
+    tuple
+        The placement a∘b.
+    """
     return ca.mtimes(a[0], b[0]), ca.mtimes(a[0], b[1]) + a[1]
 
 
 def scaled_axis(axis, x: ca.SX) -> ca.SX:
+    """Compute a x for a constant axis a, skipping zero and unit components.
+
+    Parameters
+    ----------
+    axis : tuple of 3 float
+        The axis a.
+    x : casadi.SX
+        Scalar.
+
+    Returns
+    -------
+    casadi.SX
+        (3, 1) a x.
+    """
     return sx3([0.0 if k == 0.0 else (x if k == 1.0 else k * x) for k in axis])
 
 
 def dot_axis(axis, v: ca.SX) -> ca.SX:
-    """aᵀ v for a constant axis a, skipping zero components."""
+    """Compute aᵀ v for a constant axis a, skipping zero components.
+
+    Parameters
+    ----------
+    axis : tuple of 3 float
+        The axis a.
+    v : casadi.SX
+        (3, 1) vector.
+
+    Returns
+    -------
+    casadi.SX
+        Scalar aᵀ v.
+    """
     terms = [v[i] if k == 1.0 else k * v[i] for i, k in enumerate(axis) if k != 0.0]
     return sum(terms[1:], terms[0])
 
 
 def origin_inertia(mass, com: ca.SX, inertia_com: ca.SX) -> tuple:
-    """Rigid-body inertia about the link origin: (m, h = m c, I_o = I_c + m (cᵀc 1 − c cᵀ))."""
+    """Move an inertia to the link origin (parallel axes): I_o = I_c + m (cᵀc 1 − c cᵀ).
+
+    Parameters
+    ----------
+    mass : Scalar
+        m [kg].
+    com : casadi.SX
+        (3, 1) centre of mass c [m].
+    inertia_com : casadi.SX
+        (3, 3) inertia about c [kg·m²].
+
+    Returns
+    -------
+    tuple
+        (m, h (3, 1), I_o (3, 3)) with h = m c.
+    """
     h = mass * com
     io = inertia_com + mass * (ca.mtimes(com.T, com) * ca.SX.eye(3) - ca.mtimes(com, com.T))
     return mass, h, io
 
 
 def moved_inertia(placement, body: tuple, onto: tuple | None = None) -> tuple:
-    """Express (m, h, I_o) of a child in its parent frame through placement (R, p), plus ``onto``
-    (a body already in the parent frame, e.g. the parent link itself), if given:
+    """Express a child's (m, h, I_o) in its parent frame through a placement (R, p).
+
+    Plus ``onto`` (a body already in the parent frame, e.g. the parent link itself), if given:
     h' = R h + m p;  I' = R I Rᵀ + m(pᵀp 1 − p pᵀ) + 2(pᵀRh) 1 − p (Rh)ᵀ − (Rh) pᵀ.
 
     Entry by entry, only the upper triangle (I' is symmetric): diagonal i gets m Σ_{k≠i} p_k² +
     2 Σ_{k≠i} p_k (Rh)_k, entry (i, j) gets −m p_i p_j − p_i (Rh)_j − p_j (Rh)_i. Constant terms
-    (numeric inertias and offsets) are added first, so they fold into one constant per entry."""
+    (numeric inertias and offsets) are added first, so they fold into one constant per entry.
+
+    Parameters
+    ----------
+    placement : tuple
+        (R (3, 3), p (3, 1)) of the child in the parent.
+    body : tuple
+        (m, h (3, 1), I_o (3, 3)) of the child in its frame.
+    onto : tuple or None, optional
+        A body in the parent frame to add to.
+
+    Returns
+    -------
+    tuple
+        (m, h (3, 1), I_o (3, 3)) in the parent frame.
+    """
     rot, p = placement
     m, h, io = body
     rh = ca.mtimes(rot, h)
@@ -144,7 +277,18 @@ def moved_inertia(placement, body: tuple, onto: tuple | None = None) -> tuple:
 
 
 def sum_constants_first(terms: list) -> ca.SX:
-    """Σ terms with the constant ones summed first (one folded constant), then the others in order."""
+    """Sum terms, the constant ones first (one folded constant), then the others in order.
+
+    Parameters
+    ----------
+    terms : list
+        Floats or SX scalars (at least one).
+
+    Returns
+    -------
+    casadi.SX
+        The sum.
+    """
     terms = [ca.SX(t) for t in terms]
     const = [t for t in terms if t.is_constant()]
     rest = [t for t in terms if not t.is_constant()]

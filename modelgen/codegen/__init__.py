@@ -1,25 +1,43 @@
-"""Printers of :class:`modelgen.ir.Routine`, registered by name.
+"""Code writers: printers of IR routines and the writers of a model package's files.
 
-A printer maps a list of routines to source text; it never simplifies and holds no dynamics.
+A printer (:class:`~modelgen.codegen.printer.Printer`) maps routines to source files and never
+simplifies; :mod:`~modelgen.codegen.package` writes a whole package from a
+:class:`modelgen.ir.Package` description. Printers are looked up by name with :func:`printer`.
 """
 
 from __future__ import annotations
 
-from typing import Callable
+import importlib
 
-PRINTERS: dict[str, Callable] = {}
+from modelgen.codegen.printer import Printer
+
+# printer name -> "module:class"; imported on first use, so any name works in a fresh process
+PRINTERS: dict[str, str] = {
+    "numpy": "modelgen.codegen.numpy_printer:NumpyPrinter",
+    "c": "modelgen.codegen.c_printer:CPrinter",
+}
 
 
-def register(name: str):
-    def deco(fn):
-        PRINTERS[name] = fn
-        return fn
-    return deco
+def printer(name: str) -> Printer:
+    """The printer registered as ``name``.
 
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRINTERS` ("numpy" or "c").
 
-def printer(name: str) -> Callable:
-    from modelgen.codegen import numpy_printer  # noqa: F401  (registers "numpy")
+    Returns
+    -------
+    Printer
+        A printer instance.
+
+    Raises
+    ------
+    KeyError
+        For an unknown name (the known ones are listed).
+    """
     try:
-        return PRINTERS[name]
+        module, cls = PRINTERS[name].split(":")
     except KeyError:
         raise KeyError(f"unknown printer '{name}'; known: {', '.join(sorted(PRINTERS))}") from None
+    return getattr(importlib.import_module(module), cls)()

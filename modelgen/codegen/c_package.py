@@ -1,57 +1,125 @@
-"""C files of one generated package: ``<name>.h``, ``<name>.c`` (the C printer's output),
-``example.c`` (a standalone program using only ``<name>.h``) and ``c_backend.py`` (the package's
-functions backed by the compiled C, same signatures). Text only: compiling is the build's job
-(and, on a clean clone, ``generated/_c_support.py``'s on first use)."""
+"""C files of one generated package: ``<name>.h``, ``<name>.c`` (the C printer's output, after the
+trig-hoisting IR pass), ``example.c`` (a standalone program using only ``<name>.h``),
+``c_backend.py`` (the package's functions backed by the compiled C, same signatures) and
+``_c_support.py`` (the loader: a copy of :mod:`modelgen.codegen.c_runtime`). Text only: the
+build compiles (through :mod:`modelgen.codegen.c_runtime`), or ``_c_support.py`` on first use.
+"""
 
 from __future__ import annotations
 
 import inspect
 
-from modelgen.codegen import c_printer, c_runtime, printer
+from modelgen.codegen import c_runtime, printer
+from modelgen.codegen.c_printer import c_identifier
+from modelgen.codegen.printer import Header
+from modelgen.codegen.python_api import Backend, api_functions, argument_checks, scalar_suffix
 from modelgen.codegen.text import c_comment, c_string, py_docstring
-from modelgen.ir import Routine
+from modelgen.ir import Package, Routine
+from modelgen.ir_passes import hoist_input_trig
 
 EXAMPLE_COMMAND = "cc -std=c99 -O2 -o example example.c {name}.c -lm"
 
 
-def c_files(model, version: str, source: str) -> dict[str, str]:
-    spec = model.spec
-    name = c_printer.c_identifier(spec.name)
-    files = printer("c")(model.routines, name, f"C kernels of the {spec.name} model.", version, source,
-                         spec.sha256, defines(model))
-    files["example.c"] = example_text(model, name, version, source)
-    files["c_backend.py"] = backend_text(model, name, version, source)
+def c_files(pkg: Package, version: str) -> dict[str, str]:
+    """``<name>.h``, ``<name>.c``, ``example.c``, ``c_backend.py`` and ``_c_support.py`` of ``pkg``.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    version : str
+        modelgen version (stated in every file).
+
+    Returns
+    -------
+    dict
+        File name → text.
+    """
+    name = c_identifier(pkg.name)
+    header = Header(name, f"C kernels of the {pkg.name} model.", version, pkg.source, pkg.spec_sha256, defines(pkg))
+    files = printer("c").files([hoist_input_trig(r) for r in pkg.routines], header)
+    files["example.c"] = example_text(pkg, name, version)
+    files["c_backend.py"] = backend_text(pkg, name, version)
+    files["_c_support.py"] = support_text()
     return files
 
 
-def defines(model) -> dict:
-    out = {"nq": model.tree.nq, "np": len(model.spec.parameters)}
-    for cs in model.coordinates:
+def defines(pkg: Package) -> dict:
+    """Sizes and the default parameters as ``#define``s: NQ, NP, NQ_<KIND>, P0.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+
+    Returns
+    -------
+    dict
+        Lower-case define key → an int or a list of floats (the C printer upper-cases and prefixes the keys).
+    """
+    out = {"nq": pkg.nq, "np": len(pkg.param_names)}
+    for cs in pkg.coordinates:
         if cs.kind != "joint":
-            out[f"nq_{cs.kind}"] = cs.n
-    out["p0"] = [float(v) for v in model.spec.parameters.values()]
+            out[f"nq_{cs.kind}"] = len(cs.names)
+    out["p0"] = list(pkg.p0)
     return out
 
 
-def manifest_entry(name: str) -> dict:
+def manifest_entry(model_name: str) -> dict:
+    """The manifest's ``c`` entry: file names, flags and the example's build command.
+
+    Parameters
+    ----------
+    model_name : str
+        The model's name (made a C identifier for the file names).
+
+    Returns
+    -------
+    dict
+        ``header``, ``source``, ``cflags``, ``libs`` and ``example`` (the build command).
+    """
+    name = c_identifier(model_name)
     return {"header": f"{name}.h", "source": f"{name}.c", "cflags": list(c_runtime.CFLAGS),
             "libs": list(c_runtime.LIBS), "example": EXAMPLE_COMMAND.format(name=name)}
 
 
 def support_text() -> str:
-    """Text of ``generated/_c_support.py``: the source of :mod:`modelgen.codegen.c_runtime`."""
+    """Text of ``<package>/_c_support.py``: the source of :mod:`modelgen.codegen.c_runtime`.
+
+    Returns
+    -------
+    str
+        The module's source with a DO NOT EDIT line added to its docstring.
+    """
     text = inspect.getsource(c_runtime)
     return text.replace('"""Locate, compile', '"""DO NOT EDIT: copied by modelgen build from '
                         'modelgen/codegen/c_runtime.py.\n\nLocate, compile', 1)
 
 
-def example_text(model, name: str, version: str, source: str) -> str:
+def example_text(pkg: Package, name: str, version: str) -> str:
+    """Text of ``example.c``: M(q) at q = (0.1, 0.2, ...) printed with the default parameters.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    name : str
+        The model's C identifier (prefix of the kernels and defines).
+    version : str
+        modelgen version (stated in the file).
+
+    Returns
+    -------
+    str
+        C99 source of the standalone example program.
+    """
     up = name.upper()
-    params = ", ".join(model.spec.parameters) or "none"
-    return f"""/* Standalone use of the {c_comment(model.spec.name)} C kernels: M(q) at q = (0.1, 0.2, ...) [rad or m]
+    params = ", ".join(pkg.param_names) or "none"
+    source = pkg.source
+    return f"""/* Standalone use of the {c_comment(pkg.name)} C kernels: M(q) at q = (0.1, 0.2, ...) [rad or m]
  * with the default parameters ({c_comment(params)}).
  *
- * DO NOT EDIT: generated by modelgen {c_comment(version)} from {c_comment(source)} (sha256 {c_comment(model.spec.sha256)}).
+ * DO NOT EDIT: generated by modelgen {c_comment(version)} from {c_comment(source)} (sha256 {c_comment(pkg.spec_sha256)}).
  * Build and run: {c_comment(EXAMPLE_COMMAND.format(name=name))} && ./example */
 
 #include <stdio.h>
@@ -68,7 +136,7 @@ int main(void)
         q[i] = 0.1 * (i + 1);
     }}
     {name}_M(q, p, M);
-    printf("M(q) of {c_string(model.spec.name)} [kg m^2], row-major:\\n");
+    printf("M(q) of {c_string(pkg.name)} [kg m^2], row-major:\\n");
     for (i = 0; i < {up}_NQ; ++i) {{
         for (j = 0; j < {up}_NQ; ++j) {{
             printf(" % .17e", M[i * {up}_NQ + j]);
@@ -80,27 +148,50 @@ int main(void)
 """
 
 
-def backend_text(model, name: str, version: str, source: str) -> str:
-    spec = model.spec
-    doc = [f"{spec.name}, C backend: the functions of the package evaluated by its compiled C kernels.", "",
+def backend_text(pkg: Package, name: str, version: str) -> str:
+    """Text of ``c_backend.py``: the package's functions evaluated by the compiled kernels.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    name : str
+        The model's C identifier (prefix of the kernels and library name).
+    version : str
+        modelgen version (stated in the file).
+
+    Returns
+    -------
+    str
+        Python source of the C backend module.
+
+    Raises
+    ------
+    NotImplementedError
+        A public routine has more than one output or ``p`` is not its last input.
+    """
+    doc = [f"{pkg.name}, C backend: the functions of the package evaluated by its compiled C kernels.", "",
            "Same names, signatures, shapes and units as the NumPy functions of the package (one state",
            "(n,) or a batch (..., n)); NaN and inf propagate. Importing this module loads the shared",
            f"library built from {name}.c: from the package folder (``modelgen build``) or the per-user",
            "cache, compiling it there on first use when missing (needs a C compiler; see",
-           "generated/_c_support.py).", "",
-           f"DO NOT EDIT: generated by modelgen {version} from {source} (sha256 {spec.sha256}).", ""]
+           "_c_support.py in this folder).", "",
+           f"DO NOT EDIT: generated by modelgen {version} from {pkg.source} (sha256 {pkg.spec_sha256}).", ""]
     lines = [py_docstring("\n".join(doc)), "",
-             "import numpy as _np", "", "from .. import _c_support as _cs", "from .._support import real_array as _real, select as _select",
+             "import numpy as _np", "", "from . import _c_support as _cs",
+             "from ._support import real_array as _real, select as _select",
              "from . import *  # noqa: F401,F403  (the package constants: NQ, P0, FRAMES, ...)",
              "from . import NP, P0", "",
              f"LIBRARY = _cs.package_library(__file__, {name!r})",
              "_nd, _f8, _empty, _eval = _np.ndarray, _np.dtype(_np.float64), _np.empty, _cs.evaluate", ""]
-    for r in model.routines:
+    for r in pkg.routines:
         n_args = len(r.inputs) + len(r.outputs)
         lines.append(f"_{r.name}_s, _{r.name}_b = LIBRARY.single({r.name!r}, {n_args}), "
                      f"LIBRARY.batch({r.name!r}, {len(r.inputs)})")
     lines += ["", ""]
-    lines += _wrappers(model.routines)
+    if any(len(r.outputs) != 1 or r.inputs[-1].name != "p" for r in pkg.routines if r.api is not None):
+        raise NotImplementedError("C backend wrappers expect one output and p as the last input")
+    lines += api_functions(pkg.routines, pkg.default_frame, C_BACKEND)
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -109,83 +200,18 @@ def _fast_check(a) -> str:
             f"and {a.name}.flags.c_contiguous")
 
 
-def _body(r: Routine, ins, indent: str) -> list[str]:
+def _c_body(r: Routine, ins, pair: str, framed: bool) -> list[str]:
+    """Fast path for one contiguous float64 state (one ctypes call), else the general path."""
     shape = tuple(r.outputs[0].shape)
     names = ", ".join(a.name for a in ins)
     cond = " and ".join(f"({_fast_check(a)})" for a in ins)
     pcheck = f"(p is P0 or ({_fast_check(next(a for a in r.inputs if a.name == 'p'))}))"
-    checks = ", ".join([f"({a.name}, {a.size}, {a.name!r})" for a in ins] + ["(p, NP, 'p')"])
-    from modelgen.codegen.package import SCALAR_SUFFIX
-    post = SCALAR_SUFFIX if r.api is not None and r.api.scalar else ""
-    return [f"{indent}if {cond + ' and ' if cond else ''}{pcheck}:",
-            f"{indent}    out = _empty({shape!r})", f"{indent}    s({names + ', ' if names else ''}p, out)",
-            f"{indent}    return out{post}", f"{indent}return _eval(s, b, {shape!r}, ({checks},), _real){post}"]
+    post = scalar_suffix(r)
+    return [f"    s, b = {pair}",
+            f"    if {cond + ' and ' if cond else ''}{pcheck}:",
+            f"        out = _empty({shape!r})", f"        s({names + ', ' if names else ''}p, out)",
+            f"        return out{post}", f"    return _eval(s, b, {shape!r}, ({argument_checks(r)},), _real){post}"]
 
 
-def _wrappers(routines: list[Routine]) -> list[str]:
-    """One C-backed function per Api name (frame dispatch as in the NumPy package)."""
-    if any(len(r.outputs) != 1 or r.inputs[-1].name != "p" for r in routines if r.api is not None):
-        raise NotImplementedError("C backend wrappers expect one output and p as the last input")
-    from modelgen.codegen.package import api_groups
-    out = []
-    for name, group in api_groups(routines).items():
-        first = group[0]
-        ins = [a for a in first.inputs if a.name != "p"]
-        sig = ", ".join([a.name for a in ins] + ["p=P0"])
-        doc = "    " + py_docstring(f"{first.api.doc} (C backend)")
-        if first.api.frame is not None:
-            frames = [r.api.frame for r in group]
-            default = "tip" if "tip" in frames else frames[0]
-            table = ", ".join(f"{r.api.frame!r}: (_{r.name}_s, _{r.name}_b)"
-                              for r in sorted(group, key=lambda r: r.api.frame))
-            out += [f"_{name.upper()}_BY_FRAME = {{{table}}}", "", "", f"def {name}({sig}, frame={default!r}):", doc,
-                    f"    s, b = _select(_{name.upper()}_BY_FRAME, frame, {name!r})"]
-        else:
-            out += [f"def {name}({sig}):", doc, f"    s, b = _{first.name}_s, _{first.name}_b"]
-        out += _body(first, ins, "    ") + ["", ""]
-    return out
-
-
-def compile_package(folder, name: str) -> tuple[bool, str]:
-    """Compile the package in ``folder`` into ``folder/_<name>.<key>.so`` unless it is there.
-
-    Parameters
-    ----------
-    folder : package folder holding ``<name>.h`` and ``<name>.c``
-    name : model name
-
-    Returns
-    -------
-    (bool, str) : (compiled or present, message for the build log); a missing compiler or
-        missing/unreadable C files are not errors: the NumPy package works and the C backend
-        compiles on first use where it can.
-
-    Raises
-    ------
-    BuildError : the compiler rejected the kernels (its output in the message)
-    """
-    import os
-    from pathlib import Path
-
-    from modelgen.errors import BuildError
-    folder = Path(folder)
-    cname = c_printer.c_identifier(name)
-    try:
-        target = folder / c_runtime.library_name(folder, cname)
-        if target.is_file():
-            return True, f"C library {target.name} present"
-        cmd = c_runtime.compile_library(folder, cname, target)
-    except c_runtime.CompilerNotFound as exc:
-        return False, f"C kernels written, not compiled: {exc}"
-    except RuntimeError as exc:
-        raise BuildError(str(exc)) from None
-    except OSError as exc:
-        return False, f"C kernels not compiled: {exc.filename or folder}: {exc.strerror}"
-    try:  # the process umask, read without setting it (os.umask would change it for every thread)
-        with open("/proc/self/status") as fh:
-            umask = int(next(line for line in fh if line.startswith("Umask:")).split()[1], 8)
-    except (OSError, StopIteration, ValueError):
-        umask = os.umask(0o077)
-        os.umask(umask)
-    os.chmod(target, 0o777 & ~umask)  # compile_library's temporary file made it 0600; cc would give 0755
-    return True, f"C compiled ({cmd[0]} {' '.join(c_runtime.CFLAGS)})"
+C_BACKEND = Backend(kernels=lambda r: (f"_{r.name}_s", f"_{r.name}_b"), body=_c_body,
+                    note="C backend: evaluated by the compiled C kernels of this package.")

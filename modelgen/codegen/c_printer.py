@@ -10,7 +10,9 @@ The batch form evaluates ``n`` states: state ``i`` reads ``in_j + i * in_j_step`
 shares one input, e.g. the parameter vector, across the batch) and writes ``out + i * size``.
 No allocation, no global or static mutable state: every function is re-entrant. The text is
 deterministic (no timestamps) and carries the spec hash. Like every printer it prints IR
-instructions one by one and never simplifies.
+instructions one by one and never simplifies; the C writer hands it routines after the
+:func:`modelgen.ir_passes.hoist_input_trig` pass, whose ``sincos`` instructions it prints as calls
+of the table-driven helper of :mod:`modelgen.codegen.c_trig`.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from __future__ import annotations
 import math
 import re
 
-from modelgen.codegen import c_trig, register
+from modelgen.codegen import c_trig
+from modelgen.codegen.printer import Header, Printer
 from modelgen.codegen.text import c_comment, c_string
 from modelgen.ir import Arg, Routine
 
@@ -39,19 +42,53 @@ volatile while _Bool _Complex _Imaginary n i out""".split())
 
 
 def c_identifier(name: str) -> str:
-    """``name`` as a C identifier (non-word characters to ``_``, no leading digit)."""
+    """``name`` as a C identifier (non-word characters to ``_``, no leading digit).
+
+    Parameters
+    ----------
+    name : str
+        Any name, e.g. a model name.
+
+    Returns
+    -------
+    str
+        A valid C identifier.
+    """
     ident = re.sub(r"\W", "_", name)
     return f"_{ident}" if not ident or ident[0].isdigit() else ident
 
 
-def literal(value: float) -> str:
-    """A C double literal that parses back to exactly ``value`` (shortest round-trip repr)."""
-    if math.isnan(value):
-        return "NAN"
-    if math.isinf(value):
-        return "INFINITY" if value > 0 else "(-INFINITY)"
-    text = repr(float(value))
-    return f"({text})" if text.startswith("-") else text
+class CPrinter(Printer):
+    """Routines as a C99 header/source pair ``<name>.h`` / ``<name>.c``."""
+
+    name = "c"
+    NAN = "NAN"
+    INF = "INFINITY"
+
+    def files(self, routines: list[Routine], header: Header) -> dict[str, str]:
+        """Print ``routines`` as the C header/source pair.
+
+        ``header.defines`` become ``#define NAME_KEY value`` (an int, or a list of floats printed as an
+        initializer ``{a, b, ...}``).
+
+        Parameters
+        ----------
+        routines : list of Routine
+            The routines, after :func:`modelgen.ir_passes.hoist_input_trig`.
+        header : Header
+            Name, title, provenance and defines of the files.
+
+        Returns
+        -------
+        dict of str to str
+            ``{name.h: text, name.c: text}``.
+        """
+        prefix = c_identifier(header.name)
+        return {f"{prefix}.h": header_text(prefix, routines, header),
+                f"{prefix}.c": source_text(prefix, routines, header)}
+
+
+literal = CPrinter().literal
 
 
 def _arg_names(r: Routine) -> tuple[list[str], list[str]]:
@@ -75,6 +112,22 @@ def _layout(a: Arg) -> str:
 
 
 def signature(prefix: str, r: Routine, batch: bool = False) -> str:
+    """C prototype (without ``;``) of ``prefix_R`` or, with ``batch``, of ``prefix_R_batch``.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+    r : Routine
+        The routine.
+    batch : bool, optional
+        The batched form (``size_t n`` first, a step after each input).
+
+    Returns
+    -------
+    str
+        The function's declarator, e.g. ``void N_R(const double *q, const double *p, double *M)``.
+    """
     ins, outs = _arg_names(r)
     if batch:
         args = ["size_t n"] + [f"const double *{n}, size_t {n}_step" for n in ins] + [f"double *{n}" for n in outs]
@@ -98,9 +151,23 @@ def _comment(prefix: str, r: Routine) -> list[str]:
 
 
 def print_function(prefix: str, r: Routine) -> str:
-    """Body of ``prefix_R`` and ``prefix_R_batch``."""
+    """Body of ``prefix_R`` and ``prefix_R_batch``.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+    r : Routine
+        The routine.
+
+    Returns
+    -------
+    str
+        C source of both function definitions.
+    """
     ins, outs = _arg_names(r)
-    used = sorted({ins_.out for ins_ in r.body if ins_.op != "output"})
+    used = sorted({ins_.out for ins_ in r.body if ins_.op != "output"}
+                  | {ins_.out2 for ins_ in r.body if ins_.op == "sincos"})
     lines = [signature(prefix, r) + "\n{"]
     for start in range(0, len(used), 8):
         lines.append("    double " + ", ".join(f"w{k}" for k in used[start:start + 8]) + ";")
@@ -109,30 +176,17 @@ def print_function(prefix: str, r: Routine) -> str:
     for k, o in enumerate(r.outputs):
         for flat in sorted(set(range(o.size)) - r.written(k)):
             lines.append(f"    {outs[k]}[{flat}] = 0.0;")
-    trig = _input_trig(r)
-    for a, i in dict.fromkeys((a, i) for _, a, i in trig):  # angles in order of first use
-        sn, cs = trig.get(("sin", a, i)), trig.get(("cos", a, i))
-        if sn and cs:
-            lines += [f"    double {sn}, {cs};", f"    {c_trig.helper_name(prefix)}({ins[a]}[{i}], &{sn}, &{cs});"]
-        else:
-            lines.append(f"    const double {sn or cs} = {'sin' if sn else 'cos'}({ins[a]}[{i}]);")
-    holds: dict[int, tuple[int, int]] = {}  # register -> input entry it holds (as last written)
     for ins_ in r.body:
         w = f"w{ins_.out}"
-        if ins_.op in ("sin", "cos") and (ins_.op, *holds.get(ins_.args[0], (-1, -1))) in trig:
-            lines.append(f"    {w} = {trig[(ins_.op, *holds[ins_.args[0]])]};")
-            holds.pop(ins_.out, None)
-            continue
-        if ins_.op != "output":
-            holds.pop(ins_.out, None)
         if ins_.op == "input":
-            holds[ins_.out] = ins_.index
             lines.append(f"    {w} = {ins[ins_.index[0]]}[{ins_.index[1]}];")
         elif ins_.op == "const":
             lines.append(f"    {w} = {literal(ins_.value)};")
         elif ins_.op == "output":
             k, flat = ins_.index
             lines.append(f"    {outs[k]}[{flat}] = {w};")
+        elif ins_.op == "sincos":
+            lines.append(f"    {c_trig.helper_name(prefix)}(w{ins_.args[0]}, &{w}, &w{ins_.out2});")
         else:
             lines.append(f"    {w} = " + _OPS[ins_.op].format(*[f"w{a}" for a in ins_.args]) + ";")
     lines.append("}")
@@ -144,45 +198,35 @@ def print_function(prefix: str, r: Routine) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _input_trig(r: Routine) -> dict:
-    """{(op, input, index): C name} for every sin/cos taken directly of an input entry (a joint
-    angle). They are evaluated once at the top of the function, before any other value is live
-    (a call in the middle of the body makes the compiler spill every live register around it): a
-    sin/cos pair through the inlined table-driven helper of :mod:`modelgen.codegen.c_trig`, a lone
-    one through libm. They come in order of the body's first use of each angle, so the arithmetic
-    that needs the first angle can start while the later ones are computed (for CRBA's backward
-    pass that is the last joint first; Panda M 92 -> 85 ns)."""
-    holds: dict[int, tuple[int, int]] = {}
-    found = set()
-    first_use: dict[tuple[int, int], int] = {}
-    for pos, ins_ in enumerate(r.body):
-        if ins_.op in ("sin", "cos") and ins_.args[0] in holds:
-            found.add((ins_.op, *holds[ins_.args[0]]))
-            first_use.setdefault(holds[ins_.args[0]], pos)
-        if ins_.op != "output":
-            holds.pop(ins_.out, None)
-        if ins_.op == "input":
-            holds[ins_.out] = ins_.index
-    # fresh registers above every register of the body (no clash: inputs never look like w<k>)
-    base = 1 + max((ins_.out for ins_ in r.body), default=-1)
-    order = sorted(found, key=lambda t: (first_use[t[1:]], t[0] != "sin"))
-    return {key: f"w{base + k}" for k, key in enumerate(order)}
-
-
-def _banner(prefix: str, title: str, version: str, source: str, sha: str) -> str:
-    return (f"/* {c_comment(title)}\n *\n * DO NOT EDIT: generated by modelgen {c_comment(version)} from "
-            f"{c_comment(source)} (sha256 {c_comment(sha)}).\n"
+def _banner(h: Header) -> str:
+    return (f"/* {c_comment(h.title)}\n *\n * DO NOT EDIT: generated by modelgen {c_comment(h.version)} from "
+            f"{c_comment(h.source)} (sha256 {c_comment(h.sha256)}).\n"
             f" * C99, re-entrant (no allocation, no global or static mutable state); inputs const double *,\n"
             f" * outputs last, row-major; SI units and radians. */\n")
 
 
-def header_text(prefix: str, routines: list[Routine], title: str, version: str, source: str, sha: str,
-                sizes: dict) -> str:
+def header_text(prefix: str, routines: list[Routine], h: Header) -> str:
+    """Text of ``<prefix>.h``: the defines and one prototype pair per routine.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+    routines : list of Routine
+        The routines, in build order.
+    h : Header
+        Title, provenance and defines.
+
+    Returns
+    -------
+    str
+        The header file's text.
+    """
     guard = f"{prefix.upper()}_H"
-    lines = [_banner(prefix, title, version, source, sha), f"#ifndef {guard}", f"#define {guard}", "",
+    lines = [_banner(h), f"#ifndef {guard}", f"#define {guard}", "",
              "#include <stddef.h>", "", "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
-    lines += [f"#define {prefix.upper()}_{c_identifier(k).upper()} {_define(v)}" for k, v in sizes.items()]
-    lines.append(f'#define {prefix.upper()}_SPEC_SHA256 "{c_string(sha)}"')
+    lines += [f"#define {prefix.upper()}_{c_identifier(k).upper()} {_define(v)}" for k, v in h.defines.items()]
+    lines.append(f'#define {prefix.upper()}_SPEC_SHA256 "{c_string(h.sha256)}"')
     for r in routines:
         lines += [""] + _comment(prefix, r)
         lines += [signature(prefix, r) + ";", signature(prefix, r, batch=True) + ";"]
@@ -196,18 +240,24 @@ def _define(value) -> str:
     return str(value)
 
 
-def source_text(prefix: str, routines: list[Routine], title: str, version: str, source: str, sha: str) -> str:
+def source_text(prefix: str, routines: list[Routine], h: Header) -> str:
+    """Text of ``<prefix>.c``: the sincos helper when a routine uses it, then every function.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+    routines : list of Routine
+        The routines, in build order.
+    h : Header
+        Title and provenance (for the banner).
+
+    Returns
+    -------
+    str
+        The source file's text.
+    """
     bodies = [print_function(prefix, r) for r in routines]
-    helper = [c_trig.helper_source(prefix)] if any(f"{c_trig.helper_name(prefix)}(" in b for b in bodies) else []
-    return "\n".join([_banner(prefix, title, version, source, sha), f'#include "{prefix}.h"\n\n#include <math.h>\n',
+    helper = [c_trig.helper_source(prefix)] if any(i.op == "sincos" for r in routines for i in r.body) else []
+    return "\n".join([_banner(h), f'#include "{prefix}.h"\n\n#include <math.h>\n',
                       *helper, *bodies])
-
-
-@register("c")
-def print_c(routines: list[Routine], prefix: str, title: str, version: str, source: str, sha: str,
-            sizes: dict | None = None) -> dict[str, str]:
-    """``{prefix.h: text, prefix.c: text}`` for ``routines``; ``sizes`` become ``#define PREFIX_KEY v``
-    (an int, or a list of floats printed as an initializer ``{a, b, ...}``)."""
-    prefix = c_identifier(prefix)
-    return {f"{prefix}.h": header_text(prefix, routines, title, version, source, sha, sizes or {}),
-            f"{prefix}.c": source_text(prefix, routines, title, version, source, sha)}

@@ -47,11 +47,34 @@ def _snap(v: float) -> float:
 
 
 def helper_name(prefix: str) -> str:
+    """Name ``<prefix>_sincos`` of the model's sincos helper.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+
+    Returns
+    -------
+    str
+        The helper's C name.
+    """
     return f"{prefix}_sincos"
 
 
 def helper_source(prefix: str) -> str:
-    """C99 text of ``static inline void PREFIX_sincos(double x, double *s, double *c)`` and its table."""
+    """C99 text of ``static inline void PREFIX_sincos(double x, double *s, double *c)`` and its table.
+
+    Parameters
+    ----------
+    prefix : str
+        The model's C identifier.
+
+    Returns
+    -------
+    str
+        The table and the helper function (x in rad).
+    """
     k = constants()
     tab = f"{prefix}_sincos_table"
     rows = ",\n".join(f"    {{{s!r}, {c!r}}}" for s, c in k["table"])

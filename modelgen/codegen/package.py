@@ -1,57 +1,103 @@
-"""Files of one generated model package: ``__init__.py`` (the public API), ``_kernels.py``
-(printed routines) and ``manifest.json``. Text only: writing is the build's job."""
+"""Files of one generated model package, written from a :class:`modelgen.ir.Package` description.
+
+A package is self-contained: ``__init__.py`` (the public API), ``_kernels.py`` (the NumPy
+printer's routines), ``_support.py`` (argument checks and dispatch), the C files of
+:mod:`modelgen.codegen.c_package` (``<name>.h``, ``<name>.c``, ``example.c``, ``c_backend.py``,
+``_c_support.py``) and ``manifest.json``. It imports only NumPy, the standard library and its own
+modules, so the folder works wherever it is copied (``import <name>`` with its parent folder on
+``sys.path``, or ``from <folder> import <name>``). Text only: writing and compiling are the
+build's job.
+"""
 
 from __future__ import annotations
 
 import hashlib
 import json
 
-from modelgen.codegen import printer
+from modelgen.codegen import c_package, printer
+from modelgen.codegen.printer import Header
+from modelgen.codegen.python_api import Backend, api_functions, argument_checks, constants, scalar_suffix
+from modelgen.codegen.support_template import SUPPORT
 from modelgen.codegen.text import py_docstring
-from modelgen.ir import Routine
-from modelgen.model import limits
-from modelgen.model.derive import DerivedModel
+from modelgen.ir import Package, Routine
 
 
+def package_files(pkg: Package, version: str, fingerprint: str, extra_manifest: dict | None = None) -> dict[str, str]:
+    """Every file of the package of ``pkg``.
 
-def package_files(model: DerivedModel, version: str, fingerprint: str, source: str,
-                  extra_manifest: dict | None = None) -> dict[str, str]:
-    spec = model.spec
-    kernels = printer("numpy")(model.routines, f"Kernels of the {spec.name} model.", version, source, spec.sha256)
-    from modelgen.codegen.c_package import c_files, manifest_entry
-    from modelgen.codegen.c_printer import c_identifier
-    files = {"__init__.py": _init_text(model, version, source), "_kernels.py": kernels,
-             **c_files(model, version, source)}
-    extra_manifest = dict(extra_manifest or {}, c=manifest_entry(c_identifier(spec.name)),
-                          files=file_hashes(files))
-    files["manifest.json"] = json.dumps(manifest(model, version, fingerprint, source, extra_manifest), indent=1,
-                                        sort_keys=True) + "\n"
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    version : str
+        modelgen version (stated in every file).
+    fingerprint : str
+        Generator fingerprint (manifest; a changed generator rebuilds every model).
+    extra_manifest : dict, optional
+        Further manifest entries (e.g. ``urdf_sha256``).
+
+    Returns
+    -------
+    dict
+        File name → text; ``manifest.json`` lists the sha256 of every other file.
+    """
+    header = Header(pkg.name, f"Kernels of the {pkg.name} model.", version, pkg.source, pkg.spec_sha256)
+    files = {"__init__.py": init_text(pkg, version), **printer("numpy").files(list(pkg.routines), header),
+             "_support.py": SUPPORT, **c_package.c_files(pkg, version)}
+    extra = dict(extra_manifest or {}, c=c_package.manifest_entry(pkg.name), files=file_hashes(files))
+    files["manifest.json"] = json.dumps(manifest(pkg, version, fingerprint, extra), indent=1, sort_keys=True) + "\n"
     return files
 
 
 def file_hashes(files: dict[str, str]) -> dict[str, str]:
-    """sha256 of every generated file but the manifest, by file name (the build's integrity check)."""
+    """sha256 of every generated file but the manifest, by file name (the build's integrity check).
+
+    Parameters
+    ----------
+    files : dict of str to str
+        File name → text (without ``manifest.json``).
+
+    Returns
+    -------
+    dict of str to str
+        File name → hexadecimal sha256 of its UTF-8 text, sorted by name.
+    """
     return {name: hashlib.sha256(text.encode("utf-8")).hexdigest() for name, text in sorted(files.items())}
 
 
-def manifest(model: DerivedModel, version: str, fingerprint: str, source: str, extra: dict | None) -> dict:
-    import casadi
-    spec = model.spec
+def manifest(pkg: Package, version: str, fingerprint: str, extra: dict | None = None) -> dict:
+    """The JSON-able manifest: provenance, names, parameters, frames, kernels and model facts.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    version : str
+        modelgen version.
+    fingerprint : str
+        Generator fingerprint.
+    extra : dict or None, optional
+        Further entries, added last (e.g. ``c``, ``files``, ``urdf_sha256``).
+
+    Returns
+    -------
+    dict
+        The content of ``manifest.json``.
+    """
+    facts = {k: v for k, v in pkg.manifest.items() if k != "tools"}
     data = {
-        "model": spec.name,
-        "spec": source,
-        "spec_sha256": spec.sha256,
-        "generator": {"modelgen": version, "fingerprint": fingerprint, "casadi": casadi.__version__},
-        "joint_names": list(model.tree.joint_names),
-        "param_names": list(spec.parameters),
-        "p0": [float(v) for v in spec.parameters.values()],
-        "parameter_sets": {k: list(v.values()) for k, v in spec.parameter_sets.items()},
-        "frames": sorted(model.frame_kernels),
-        "coordinates": {cs.kind: list(cs.names) for cs in model.coordinates},
-        "kernels": [_kernel_entry(r) for r in model.routines],
-        "limits": limits.manifest_entry(model.tree, model.coordinates),
+        "model": pkg.name,
+        "spec": pkg.source,
+        "spec_sha256": pkg.spec_sha256,
+        "generator": {"modelgen": version, "fingerprint": fingerprint, **pkg.manifest.get("tools", {})},
+        "joint_names": list(pkg.joint_names),
+        "param_names": list(pkg.param_names),
+        "p0": list(pkg.p0),
+        "parameter_sets": {k: list(v) for k, v in pkg.parameter_sets.items()},
+        "frames": list(pkg.frames),
+        "kernels": [_kernel_entry(r) for r in pkg.routines],
+        **facts,
     }
-    data.update(model.info)
     data.update(extra or {})
     return data
 
@@ -61,91 +107,54 @@ def _kernel_entry(r: Routine) -> dict:
             "output": list(r.outputs[0].shape), "ops": r.op_count}
 
 
-def _init_text(model: DerivedModel, version: str, source: str) -> str:
-    spec, tree = model.spec, model.tree
-    doc = [f"{spec.name}: generated dynamics model.", "",
-           spec.description.strip() or "Generated from the spec below.", "",
+def _numpy_body(r: Routine, ins, pair: str, framed: bool) -> list[str]:
+    kernels = f"*{pair}" if framed else pair
+    return [f"    return _call({kernels}, {argument_checks(r)}){scalar_suffix(r)}"]
+
+
+NUMPY = Backend(kernels=lambda r: (f"_k.{r.name}_s", f"_k.{r.name}_b"), body=_numpy_body)
+
+
+def init_text(pkg: Package, version: str) -> str:
+    """Text of ``__init__.py``: docstring, constants, the public functions and ``c_backend``.
+
+    Parameters
+    ----------
+    pkg : Package
+        The model's package description.
+    version : str
+        modelgen version (stated in the docstring).
+
+    Returns
+    -------
+    str
+        Python source of the package's ``__init__.py``.
+    """
+    doc = [f"{pkg.name}: generated dynamics model.", "",
+           pkg.description.strip() or "Generated from the spec below.", "",
            "Units: SI and radians. Every function takes one state (shape (n,)) or a batch (shape",
            "(..., n)) and returns matching leading dimensions. p is the parameter vector (PARAM_NAMES).", "",
-           f"DO NOT EDIT: generated by modelgen {version} from {source} (sha256 {spec.sha256}).", ""]
-    lines = [py_docstring("\n".join(doc)), "",
-             "import numpy as _np", "", "from . import _kernels as _k", "from .._support import call as _call, "
-             "select as _select", ""]
-    params = list(spec.parameters)
-    lines += [f"NAME = {spec.name!r}", f"SPEC_SHA256 = {spec.sha256!r}", f"NQ = {tree.nq}",
-              f"JOINT_NAMES = {tuple(tree.joint_names)!r}", f"PARAM_NAMES = {tuple(params)!r}",
-              f"NP = {len(params)}", f"P0 = _np.array({[float(v) for v in spec.parameters.values()]!r})",
-              "P0.flags.writeable = False",
-              "PARAMETER_SETS = {" + ", ".join(f"{k!r}: _np.array({[float(x) for x in v.values()]!r})"
-                                             for k, v in spec.parameter_sets.items()) + "}", f"FRAMES = {tuple(sorted(model.frame_kernels))!r}",
-              f"GRAVITY_DEFAULT = {tuple(_eval(v, spec) for v in spec.gravity)!r}"]
-    for cs in model.coordinates:
-        if cs.kind == "reduced":
-            lines += [f"NQ_REDUCED = {cs.n}", f"REDUCED_NAMES = {cs.names!r}",
-                      f"REDUCTION_MAP = _np.array({cs.T.tolist()!r})  # q = REDUCTION_MAP @ q_ind + REDUCTION_OFFSET",
-                      f"REDUCTION_OFFSET = _np.array({cs.c.tolist()!r})"]
-        if cs.kind == "drive":
-            from modelgen.model.coordinates import actuation_matrix
-            A, _ = actuation_matrix(tree)
-            lines += [f"NQ_DRIVE = {cs.n}", f"MOTOR_NAMES = {cs.names!r}",
-                      f"ACTUATION = _np.array({A.tolist()!r})  # theta = ACTUATION @ q_ind; tau_joint = ACTUATION.T @ tau_motor"]
-    lines += limits.package_constants(tree, model.coordinates)  # Q_MIN, Q_MAX, QD_MAX, TAU_MAX (+ _REDUCED, _DRIVE)
-    lines += [f"{k} = {v!r}" for k, v in model.info.get("constants", {}).items()]  # from kernel families
-    lines.append("")
-    lines += _wrappers(model.routines)
-    lines += ["def __getattr__(name):", '    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""',
-              "    if name == 'c_backend':", "        import importlib", "        return importlib.import_module(__name__ + '.c_backend')",
+           f"DO NOT EDIT: generated by modelgen {version} from {pkg.source} (sha256 {pkg.spec_sha256}).", ""]
+    lines = [py_docstring("\n".join(doc)), "", "import numpy as _np", "", "from . import _kernels as _k",
+             "from ._support import call as _call, select as _select", ""]
+    lines += constants(pkg)
+    lines += ["", ""]
+    lines += api_functions(pkg.routines, pkg.default_frame, NUMPY)
+    lines += ["def __getattr__(name):",
+              '    """``c_backend``: the same functions evaluated by the compiled C kernels (loaded on first use)."""',
+              "    if name == 'c_backend':", "        import importlib",
+              "        return importlib.import_module(__name__ + '.c_backend')",
               "    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')", "", ""]
     return "\n".join(lines).rstrip() + "\n"
 
 
-def api_groups(routines: list[Routine]) -> dict[str, list[Routine]]:
-    """Routines by public function name (several when they differ by frame), in build order."""
-    groups: dict[str, list[Routine]] = {}
-    for r in routines:
-        if r.api is not None:
-            groups.setdefault(r.api.name, []).append(r)
-    return groups
-
-
-SCALAR_SUFFIX = "[..., 0][()]"  # a (…, 1) result as a scalar (a float for one state)
-
-
-def _wrappers(routines: list[Routine]) -> list[str]:
-    """One public function per Api name; routines that differ by frame share a dispatch table."""
-    out = []
-    for name, group in api_groups(routines).items():
-        first = group[0]
-        ins = [a for a in first.inputs if a.name != "p"]
-        sig = ", ".join([a.name for a in ins] + ["p=P0"])
-        checks = ", ".join([f"({a.name}, {a.size}, {a.name!r})" for a in ins] + ["(p, NP, 'p')"])
-        if first.api.frame is not None:
-            frames = [r.api.frame for r in group]
-            default = "tip" if "tip" in frames else frames[0]
-            table = ", ".join(f"{r.api.frame!r}: (_k.{r.name}_s, _k.{r.name}_b)"
-                              for r in sorted(group, key=lambda r: r.api.frame))
-            out += [f"_{name.upper()}_BY_FRAME = {{{table}}}", "", "",
-                    f"def {name}({sig}, frame={default!r}):", "    " + py_docstring(first.api.doc),
-                    f"    return _call(*_select(_{name.upper()}_BY_FRAME, frame, {name!r}), {checks})", "", ""]
-        else:
-            post = SCALAR_SUFFIX if first.api.scalar else ""
-            out += [f"def {name}({sig}):", "    " + py_docstring(first.api.doc),
-                    f"    return _call(_k.{first.name}_s, _k.{first.name}_b, {checks}){post}", "", ""]
-    return out
-
-
-def _eval(v, spec):
-    from modelgen.spec.expr import evaluate
-    return float(evaluate(v, spec.parameters))
-
-
-def support_files() -> dict[str, str]:
-    from modelgen.codegen.support_template import SUPPORT
-    from modelgen.codegen.c_package import support_text
-    return {"_support.py": SUPPORT, "_c_support.py": support_text()}
-
-
 def top_init_text() -> str:
-    return ('"""Generated model packages (one sub-package per spec). DO NOT EDIT: written by modelgen build.\n\n'
-            'Import a model as ``from generated import <name>``.\n"""\n')
+    """Text of the output folder's ``__init__.py`` (``from generated import <name>``).
 
+    Returns
+    -------
+    str
+        Python source (a docstring only).
+    """
+    return ('"""Generated model packages (one self-contained sub-package per spec). DO NOT EDIT: written by '
+            'modelgen build.\n\nImport a model as ``from generated import <name>``.\n"""\n')

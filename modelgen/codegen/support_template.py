@@ -1,9 +1,9 @@
-"""Text of ``generated/_support.py``: argument checking and single/batch dispatch shared by
+"""Text of ``<package>/_support.py``: argument checking and single/batch dispatch, written into
 every generated package (NumPy only; no modelgen, SymPy or CasADi at run time)."""
 
-SUPPORT = '''"""Argument checks and single-state/batch dispatch for the generated model packages.
+SUPPORT = '''"""Argument checks and single-state/batch dispatch of this generated model package.
 
-DO NOT EDIT: written by modelgen.
+DO NOT EDIT: written by modelgen (the same file in every package).
 """
 
 import numpy as _np

@@ -22,12 +22,29 @@ def _escape_char(ch: str) -> str:
     return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
 
 
-def py_docstring(text: str) -> str:
+def py_docstring(text: str, indent: str = "") -> str:
     """``text`` as a triple-quoted Python string literal that evaluates to ``text``.
 
     Backslashes and double quotes are escaped (so ``\"\"\"`` cannot close the literal), newlines are
-    kept, and every other non-printable character becomes a ``\\x``/``\\u`` escape.
+    kept, and every other non-printable character becomes a ``\\x``/``\\u`` escape. With
+    ``indent`` (a docstring inside a function), every non-empty line after the first is indented
+    by it and a multi-line literal closes on its own indented line, as ``inspect.cleandoc`` expects.
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+    indent : str, optional
+        Indentation of the literal's lines after the first (``""``: none).
+
+    Returns
+    -------
+    str
+        The literal, ``\"\"\"`` included.
     """
+    if indent and "\n" in text:
+        first, *rest = text.split("\n")
+        text = "\n".join([first, *[indent + line if line else "" for line in rest], indent])
     out = []
     for ch in text:
         if ch == "\\":
@@ -51,6 +68,16 @@ def c_comment(text: str) -> str:
     ``%``, backslash, control and other non-printable characters are percent-encoded (``%5C``);
     a ``/`` after ``*``, a ``*`` after ``/`` and a ``?`` after ``?`` are too, so the text can
     neither close the comment, open a nested one (``-Wcomment``), splice lines nor form a trigraph.
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Returns
+    -------
+    str
+        The encoded text.
     """
     out: list[str] = []
     prev = ""
@@ -65,8 +92,21 @@ def c_comment(text: str) -> str:
 
 
 def c_string(text: str) -> str:
-    """The inside of a C string literal printing ``text``: ``\\``, ``"``, ``?`` and non-printable
-    characters as octal escapes (ASCII only, so the execution character set does not matter)."""
+    """The inside of a C string literal printing ``text``.
+
+    ``\\``, ``"``, ``?``, ``%`` and non-printable characters become octal escapes (ASCII only, so the
+    execution character set does not matter).
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Returns
+    -------
+    str
+        The escaped text, without the enclosing quotes.
+    """
     out = []
     for ch in text:
         if ch.isascii() and ch.isprintable() and ch not in '\\"?%':
@@ -81,8 +121,20 @@ _BLOCK_START = re.compile(r"^([-+=>]|\d+[.)])")
 
 
 def markdown(text: str) -> str:
-    """``text`` for a Markdown paragraph or table cell: inline markup characters backslash-escaped,
-    newlines as spaces and a list or quote marker at the start escaped, so a description cannot add
-    headings, lists, links, HTML or table columns."""
+    """``text`` for a Markdown paragraph or table cell.
+
+    Inline markup characters are backslash-escaped, newlines become spaces and a list or quote marker
+    at the start is escaped, so a description cannot add headings, lists, links, HTML or table columns.
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Returns
+    -------
+    str
+        The escaped text, on one line.
+    """
     out = _MARKDOWN.sub(r"\\\1", " ".join(text.split()))
     return "\\" + out if _BLOCK_START.match(out) else out

@@ -22,16 +22,35 @@ import numpy as np
 import pinocchio as pin
 
 from modelgen.spec.expr import evaluate
-from modelgen.spec.rotation import rpy_matrix
+from modelgen.rotation import rpy_matrix
 from modelgen.spec.types import RobotSpec
 
 
 @dataclass
 class Reference:
-    """A Pinocchio model whose joint order may differ from ours: ``q_pin(q)`` converts,
-    ``perm[k]`` is Pinocchio's velocity index of our coordinate k. ``T``, ``c``: the reference's
-    own reduction q = T x + c over ``independent`` (identity without couplings); ``A``: the
-    actuation map θ = A x (None without actuation)."""
+    """A Pinocchio model whose joint order may differ from ours.
+
+    ``q_pin(q)`` converts, ``perm[k]`` is Pinocchio's velocity index of our coordinate k. ``T``, ``c``:
+    the reference's own reduction q = T x + c over ``independent`` (identity without couplings);
+    ``A``: the actuation map θ = A x (None without actuation).
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The Pinocchio model.
+    perm : numpy.ndarray
+        Shape (n,): Pinocchio's velocity index of each of our coordinates.
+    X_root_base : pinocchio.SE3
+        Pose of the spec's base frame in Pinocchio's world frame.
+    T : numpy.ndarray, optional
+        Shape (n, m): the reduction matrix.
+    c : numpy.ndarray, optional
+        Shape (n,): the reduction offset (rad or m).
+    independent : tuple of str, optional
+        Names of the m independent joints.
+    A : numpy.ndarray or None, optional
+        The actuation map, None without actuation.
+    """
 
     model: pin.Model
     perm: np.ndarray
@@ -42,17 +61,55 @@ class Reference:
     A: np.ndarray | None = None
 
     def q_pin(self, q: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration vector of our joint coordinates ``q``.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Shape (n,): our joint coordinates (rad or m).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (model.nq,): integrated from the neutral configuration (continuous joints as (cos, sin)).
+        """
         v = np.zeros(self.model.nv)
         v[self.perm] = q
         return pin.integrate(self.model, pin.neutral(self.model), v)
 
     def v_pin(self, v: np.ndarray) -> np.ndarray:
+        """Pinocchio's velocity (or acceleration, torque) vector of ours, ``v``.
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            Shape (n,): one value per our coordinate.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (model.nv,): the values in Pinocchio's order, zero for the joints we do not move.
+        """
         out = np.zeros(self.model.nv)
         out[self.perm] = v
         return out
 
 
 def reference_model(spec: RobotSpec, params: dict[str, float] | None = None) -> Reference:
+    """Build the Pinocchio reference of ``spec`` (see the module docstring).
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        The loaded spec.
+    params : dict of str to float or None, optional
+        Parameter values overriding the spec's defaults.
+
+    Returns
+    -------
+    Reference
+        The reference model, its joint permutation, base pose, reduction and actuation map.
+    """
     env = dict(spec.parameters)
     env.update(params or {})
     mimics = _urdf_mimics(_urdf_path(spec)) if spec.urdf is not None else {}
@@ -249,6 +306,20 @@ def _from_urdf(spec: RobotSpec, env, mimics: dict) -> Reference:
 
 
 def frame_id(ref: Reference, name: str) -> int:
+    """Pinocchio index of frame ``name``, the BODY frame where a link and another frame share the name.
+
+    Parameters
+    ----------
+    ref : Reference
+        The reference model.
+    name : str
+        A frame or link name.
+
+    Returns
+    -------
+    int
+        The frame's index in ``ref.model.frames``.
+    """
     return _frame_index(ref.model, name)
 
 

@@ -25,7 +25,27 @@ SCALE_FLOOR = 1e-6
 
 
 def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
-    """Full-coordinate M, C, G, tau, fk and jacobian of every frame from Pinocchio."""
+    """Full-coordinate M, C, G, tau, fk and jacobian of every frame from Pinocchio.
+
+    Parameters
+    ----------
+    ref : Reference
+        The Pinocchio reference.
+    q : numpy.ndarray
+        Shape (n,): joint coordinates (rad or m), our order.
+    qd : numpy.ndarray
+        Shape (n,): joint velocities (rad/s or m/s).
+    qdd : numpy.ndarray
+        Shape (n,): joint accelerations (rad/s² or m/s²).
+    frames : iterable of str
+        Frame names.
+
+    Returns
+    -------
+    dict
+        ``M``, ``C`` (n, n), ``G``, ``tau`` (n,), ``fk:<frame>`` (4, 4) and ``jacobian:<frame>``
+        (6, n; [linear; angular] in the spec's base axes), in our joint order.
+    """
     m = ref.model
     d = m.createData()
     qp, vp, ap = ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)
@@ -60,8 +80,28 @@ def _rotate_rows(R: np.ndarray, J: np.ndarray) -> np.ndarray:
 
 
 def reference_extras(ref: Reference, q, qd, frames) -> dict:
-    """Pinocchio's Jdot and classical bias Jdot qd of every frame (LOCAL_WORLD_ALIGNED), M and
-    nle = C qd + G, and the energies (kinetic with the armature's ½ Σ a qd², which Pinocchio omits)."""
+    """Pinocchio's Jdot and classical bias Jdot qd of every frame, M, nle = C qd + G and the energies.
+
+    Jdot and the bias are LOCAL_WORLD_ALIGNED, turned into the spec's base axes; the kinetic energy
+    includes the armature's ½ Σ a qd², which Pinocchio omits.
+
+    Parameters
+    ----------
+    ref : Reference
+        The Pinocchio reference.
+    q : numpy.ndarray
+        Shape (n,): joint coordinates (rad or m), our order.
+    qd : numpy.ndarray
+        Shape (n,): joint velocities (rad/s or m/s).
+    frames : iterable of str
+        Frame names.
+
+    Returns
+    -------
+    dict
+        ``M``, ``nle``, ``kinetic``, ``potential`` (J) and, per frame, ``jacobian_dot:<frame>``,
+        ``jacobian_dot_qd:<frame>`` and ``jacobian_scale:<frame>`` (max |J|).
+    """
     m = ref.model
     d = m.createData()
     qp, vp = ref.q_pin(q), ref.v_pin(qd)
@@ -86,9 +126,38 @@ def reference_extras(ref: Reference, q, qd, frames) -> dict:
 
 
 def extra_pairs(pkg, ref: Reference, s: str, T, c, x, xd, p, frames) -> dict:
-    """(ours, reference) for jacobian_dot, jacobian_dot_qd, forward dynamics and energies in the
-    coordinate set with suffix ``s``: Jdot_x = Jdot(q, T xd) T, and
-    xdd = (Tᵀ M T)⁻¹ (tau_x − Tᵀ nle − friction_x) (Pinocchio's aba itself in joint space)."""
+    """(ours, reference) for jacobian_dot, jacobian_dot_qd, forward dynamics and energies.
+
+    In the coordinate set with suffix ``s``: Jdot_x = Jdot(q, T xd) T, and
+    xdd = (Tᵀ M T)⁻¹ (tau_x − Tᵀ nle − friction_x) (Pinocchio's aba itself in joint space).
+
+    Parameters
+    ----------
+    pkg : module
+        The generated package.
+    ref : Reference
+        The Pinocchio reference.
+    s : str
+        Suffix of the coordinate set: "", "_reduced" or "_drive".
+    T : numpy.ndarray
+        Shape (n, m): q = T x + c.
+    c : numpy.ndarray
+        Shape (n,): the offset of the map (rad or m).
+    x : numpy.ndarray
+        Shape (m,): coordinates of the set.
+    xd : numpy.ndarray
+        Shape (m,): their velocities.
+    p : numpy.ndarray
+        Parameter vector of the package.
+    frames : iterable of str
+        Frame names.
+
+    Returns
+    -------
+    dict
+        Kernel name → ``(ours, reference)`` or, for the Jdot kernels, ``(ours, reference, scale)``
+        (the scale of the terms, for a bias that is zero by structure).
+    """
     r = reference_extras(ref, T @ x + c, T @ xd, frames)
     tau = np.random.default_rng(len(x)).normal(size=len(x))
     fr = getattr(pkg, f"friction{s}")(xd, p)
@@ -125,7 +194,27 @@ def _potential_offset(ref: Reference) -> float:
 
 
 def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, params: dict | None = None) -> dict:
-    """Return {kernel: relative error} for every kernel of ``pkg`` against Pinocchio."""
+    """Return {kernel: relative error} for every kernel of ``pkg`` against Pinocchio.
+
+    Parameters
+    ----------
+    pkg : module
+        The generated package (NumPy or C backend).
+    spec : RobotSpec
+        The spec it was generated from.
+    n_states : int, optional
+        Number of random states per coordinate set.
+    seed : int, optional
+        Seed of the random states.
+    params : dict or None, optional
+        Parameter values overriding the spec's defaults.
+
+    Returns
+    -------
+    dict
+        Kernel name (``<kernel><suffix>`` or ``<kernel><suffix>:<frame>``) → relative error, plus
+        ``REDUCTION_MAP`` and (with actuation) ``ACTUATION``.
+    """
     rng = np.random.default_rng(seed)
     env = dict(spec.parameters)
     env.update(params or {})
@@ -179,10 +268,38 @@ def _map_error(ours: tuple, theirs: tuple) -> float:
 
 
 def failures(errors: dict, tol: float = TOLERANCE) -> dict:
+    """The entries of ``errors`` above ``tol`` (NaN included).
+
+    Parameters
+    ----------
+    errors : dict
+        Kernel name → relative error, as :func:`verify_package` returns.
+    tol : float, optional
+        Tolerance.
+
+    Returns
+    -------
+    dict
+        The failing entries.
+    """
     return {k: e for k, e in errors.items() if not e <= tol}
 
 
 def error_table(errors: dict, tol: float = TOLERANCE) -> str:
+    """``errors`` as a Markdown table: kernel, relative error and whether it is within ``tol``.
+
+    Parameters
+    ----------
+    errors : dict
+        Kernel name → relative error, as :func:`verify_package` returns.
+    tol : float, optional
+        Tolerance.
+
+    Returns
+    -------
+    str
+        The table, one row per kernel, sorted by name.
+    """
     rows = ["| kernel | relative error | ok |", "|---|---|---|"]
     for k in sorted(errors):
         rows.append(f"| {k} | {errors[k]:.2e} | {'yes' if errors[k] <= tol else 'NO'} |")

@@ -1,7 +1,7 @@
 """Joint limits per coordinate set: package constants ``Q_MIN``, ``Q_MAX``, ``QD_MAX``, ``TAU_MAX``
 (and their ``_REDUCED``/``_DRIVE`` forms) and the manifest's ``limits`` entry.
 
-- joint set (q, JOINT_NAMES): each moving joint's own :class:`~modelgen.spec.types.Limits`
+- joint set (q, JOINT_NAMES): each moving joint's own :class:`~modelgen.model.types.Limits`
   (URDF ``<limit>`` or the hand-written ``limits:`` key), ±inf where none is given.
 - reduced set (the independent joints x, q = T x + c): the box of x that keeps every joint
   within its limits: an independent joint's own range intersected with the range each joint
@@ -22,7 +22,7 @@ import numpy as np
 
 from modelgen.model.coordinates import CoordinateSet, reduction_map
 from modelgen.model.tree import Tree
-from modelgen.spec.types import Limits
+from modelgen.model.types import Limits
 
 KEYS = ("q_min", "q_max", "qd_max", "tau_max")
 CONSTANT = {"q_min": "Q_MIN", "q_max": "Q_MAX", "qd_max": "QD_MAX", "tau_max": "TAU_MAX"}
@@ -36,13 +36,37 @@ def _rows(limits: list[Limits]) -> dict[str, np.ndarray]:
 
 
 def joint_limits(tree: Tree) -> dict[str, np.ndarray]:
-    """Limits of the moving joints in q order."""
-    by_name = {j.name: j.limits for j in tree.spec.moving_joints}
+    """Collect the limits of the moving joints, in q order.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        "q_min", "q_max" [rad or m], "qd_max" [rad/s or m/s], "tau_max" [N·m or N], one entry per
+        coordinate.
+    """
+    by_name = {j.name: j.limits for j in tree.moving_joints}
     return _rows([by_name[n] for n in tree.joint_names])
 
 
 def independent_limits(tree: Tree) -> dict[str, np.ndarray]:
-    """Limits of the independent joints x (q = T x + c) implied by every joint's limits."""
+    """Derive the limits of the independent joints x (q = T x + c) from every joint's limits.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        "q_min", "q_max" [rad or m], "qd_max" [rad/s or m/s], "tau_max" [N·m or N], one entry per
+        coordinate.
+    """
     full = joint_limits(tree)
     T, c, independent = reduction_map(tree)
     own = {n: i for i, n in enumerate(tree.joint_names)}
@@ -60,13 +84,27 @@ def independent_limits(tree: Tree) -> dict[str, np.ndarray]:
 
 
 def set_limits(tree: Tree, cs: CoordinateSet) -> dict[str, np.ndarray]:
-    """Limits of the coordinates of ``cs`` (see the module docstring)."""
+    """Derive the limits of the coordinates of a set (see the module docstring).
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    cs : CoordinateSet
+        One of the model's coordinate sets.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        "q_min", "q_max" [rad or m], "qd_max" [rad/s or m/s], "tau_max" [N·m or N], one entry per
+        coordinate.
+    """
     if cs.kind == "joint":
         return joint_limits(tree)
     ind = independent_limits(tree)
     if cs.kind == "reduced":
         return ind
-    act = tree.spec.actuation
+    act = tree.actuation
     motors = dict(zip(act.motors, act.motor_limits or [Limits()] * len(act.motors)))
     _, _, independent = reduction_map(tree)
     rows = []
@@ -86,7 +124,20 @@ def _array(values: np.ndarray) -> str:
 
 
 def package_constants(tree: Tree, coordinates: list[CoordinateSet]) -> list[str]:
-    """Lines of ``__init__.py``: the read-only limit arrays of every coordinate set."""
+    """Write the limit constants of a package.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    coordinates : list of CoordinateSet
+        The model's coordinate sets.
+
+    Returns
+    -------
+    list of str
+        Lines of ``__init__.py``: the read-only limit arrays of every coordinate set.
+    """
     lines = ["# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given)."]
     for cs in coordinates:
         suffix = cs.suffix.upper()
@@ -97,7 +148,20 @@ def package_constants(tree: Tree, coordinates: list[CoordinateSet]) -> list[str]
 
 
 def manifest_entry(tree: Tree, coordinates: list[CoordinateSet]) -> dict:
-    """{set kind: {"names": [...], "q_min": [...], ...}} with null for an infinite bound (JSON has no inf)."""
+    """Build the manifest's ``limits`` entry.
+
+    Parameters
+    ----------
+    tree : Tree
+        The model's tree.
+    coordinates : list of CoordinateSet
+        The model's coordinate sets.
+
+    Returns
+    -------
+    dict
+        {set kind: {"names": [...], "q_min": [...], ...}}, None for an infinite bound (JSON has no inf).
+    """
     out = {}
     for cs in coordinates:
         lim = set_limits(tree, cs)

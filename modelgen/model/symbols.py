@@ -2,31 +2,49 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import casadi as ca
 
-from modelgen.model.tree import Tree
-from modelgen.spec.expr import Value, evaluate
-
 
 @dataclass
 class Symbols:
+    """The SX symbols every expression of a model is written in.
+
+    Parameters
+    ----------
+    q, qd, qdd : casadi.SX
+        (nq, 1) joint positions, rates and accelerations [rad or m, /s, /s²].
+    p : casadi.SX
+        (np, 1) parameters.
+    env : dict
+        Parameter name → its SX entry of p.
+    """
+
     q: ca.SX
     qd: ca.SX
     qdd: ca.SX
     p: ca.SX
-    env: dict  # parameter name -> SX element of p
-
-    def value(self, v: Value):
-        """A spec value as a float (literal) or an SX expression of p."""
-        out = evaluate(v, self.env)
-        return float(out) if isinstance(out, (int, float)) else out
+    env: dict
 
 
-def make_symbols(tree: Tree) -> Symbols:
-    n = tree.nq
-    names = list(tree.spec.parameters)
+def make_symbols(nq: int, parameters: Sequence[str]) -> Symbols:
+    """Create the symbols of a model.
+
+    Parameters
+    ----------
+    nq : int
+        Number of moving joints.
+    parameters : sequence of str
+        Parameter names, in the order of p.
+
+    Returns
+    -------
+    Symbols
+        Fresh symbols q, qd, qdd (nq each) and p (len(parameters)).
+    """
+    names = list(parameters)
     p = ca.SX.sym("p", len(names))
     env = {name: p[i] for i, name in enumerate(names)}
-    return Symbols(ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n), p, env)
+    return Symbols(ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("qdd", nq), p, env)

@@ -25,6 +25,23 @@ def check_spec(r: Reader, spec: RobotSpec) -> list[str]:
 
     For URDF sources a physically impossible inertia is a warning (returned), not an error:
     shipped URDFs often carry degenerate inertias (a rod with izz = 0) that Pinocchio accepts.
+
+    Parameters
+    ----------
+    r : Reader
+        Reader of the spec file (locates and raises the errors).
+    spec : RobotSpec
+        The spec as read.
+
+    Returns
+    -------
+    list of str
+        Warnings (URDF inertias that are physically impossible).
+
+    Raises
+    ------
+    SpecError
+        The first problem found.
     """
     env = dict(spec.parameters)
     warnings: list[str] = []
@@ -88,9 +105,21 @@ def _check_moves_mass(r: Reader, spec: RobotSpec, env) -> None:
 
 
 def with_default_tip(spec: RobotSpec) -> RobotSpec:
-    """Add the frame ``tip``: for a URDF spec at ``spec.urdf_tip`` (the first named tip link, see
-    :mod:`modelgen.spec.urdf`); for a hand-written spec that names none (no frame or link ``tip``)
-    at the last joint's child link."""
+    """Add the frame ``tip`` where the spec has none.
+
+    For a URDF spec at ``spec.urdf_tip`` (the first named tip link, see :mod:`modelgen.spec.urdf`);
+    for a hand-written spec that names none (no frame or link ``tip``) at the last joint's child link.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        A checked spec.
+
+    Returns
+    -------
+    RobotSpec
+        ``spec`` with the frame ``tip`` added, or ``spec`` itself when it has or needs none.
+    """
     if spec.urdf is not None:
         link = spec.urdf_tip
     elif any(f.name == "tip" for f in spec.frames) or not spec.joints:

@@ -33,7 +33,19 @@ _SYMBOLS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "*
 
 @dataclass(frozen=True)
 class Expr:
-    """A formula over named parameters (SI units, radians), as a checked syntax tree."""
+    """A formula over named parameters (SI units, radians), as a checked syntax tree.
+
+    Calling it, ``expr(env)``, evaluates it with ``env`` (parameter name → float or CasADi symbol).
+
+    Parameters
+    ----------
+    text : str
+        The formula as written (stripped).
+    names : tuple of str
+        The parameters it uses, in order of first use.
+    _tree : ast.AST
+        The checked syntax tree (not compared, not shown).
+    """
 
     text: str
     names: tuple[str, ...]
@@ -133,7 +145,27 @@ def _finite(value, where: str) -> float:
 
 
 def value_at(tree: ast.AST, env: Mapping[str, float], where: str) -> float:
-    """Evaluate a checked formula with floats; ValueError (with ``where``) unless finite and real."""
+    """Evaluate a checked formula with floats; ValueError (with ``where``) unless finite and real.
+
+    Parameters
+    ----------
+    tree : ast.AST
+        The checked syntax tree.
+    env : Mapping of str to float
+        Parameter name → value.
+    where : str
+        Where the values come from, for the message (e.g. "at the default parameters").
+
+    Returns
+    -------
+    float
+        The finite real value.
+
+    Raises
+    ------
+    ValueError
+        Division by zero, overflow, a math domain error, or a value that is not finite and real.
+    """
     try:
         value = _eval(tree, env)
     except ZeroDivisionError:
@@ -151,13 +183,22 @@ def parse_expr(text: str, known: Mapping[str, float],
 
     Parameters
     ----------
-    text : the formula
-    known : parameter name → default value
-    parameter_sets : (set name, full parameter values) at which the value must be finite too
+    text : str
+        The formula.
+    known : Mapping of str to float
+        Parameter name → default value.
+    parameter_sets : sequence of tuple of (str, Mapping of str to float), optional
+        (set name, full parameter values) at which the value must be finite too.
 
     Returns
     -------
-    A float for a formula without parameters, else an :class:`Expr`.
+    float or Expr
+        A float for a formula without parameters, else an :class:`Expr`.
+
+    Raises
+    ------
+    ValueError
+        The text is not a valid formula, or its value is not finite and real at the defaults or in a set.
     """
     text = text.strip()
     if len(text) > MAX_TEXT:
@@ -176,5 +217,18 @@ def parse_expr(text: str, known: Mapping[str, float],
 
 
 def evaluate(value: Value, env: Mapping[str, object]):
-    """Evaluate a spec value: floats pass through, formulas use ``env`` (floats or CasADi symbols)."""
+    """Evaluate a spec value: floats pass through, formulas use ``env`` (floats or CasADi symbols).
+
+    Parameters
+    ----------
+    value : float or Expr
+        A spec value.
+    env : Mapping of str to object
+        Parameter name → float or CasADi symbol.
+
+    Returns
+    -------
+    float or casadi.SX
+        The value (a CasADi expression when ``env`` holds symbols).
+    """
     return value(env) if isinstance(value, Expr) else value

@@ -30,6 +30,18 @@ TRANSMISSION_KEYS = {
 def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
     """Read and validate the YAML spec at ``path``.
 
+    Parameters
+    ----------
+    path : str or Path
+        The spec file.
+    shown : str or None, optional
+        The file name used in error messages (default: ``path`` as given).
+
+    Returns
+    -------
+    RobotSpec
+        The validated spec.
+
     Raises
     ------
     SpecError

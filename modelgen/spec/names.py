@@ -27,12 +27,38 @@ _ASCII_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def kernel_stem(name: str) -> str:
-    """``name`` with every character but ASCII letters, digits and ``_`` replaced by ``_``."""
+    """``name`` with every character but ASCII letters, digits and ``_`` replaced by ``_``.
+
+    Parameters
+    ----------
+    name : str
+        A frame name.
+
+    Returns
+    -------
+    str
+        The stem of its kernel names.
+    """
     return re.sub(r"[^A-Za-z0-9_]", "_", name)
 
 
 def text_problem(text: str, limit: int, newlines: bool = False) -> str | None:
-    """Why ``text`` cannot be spec text (too long, control characters, lone surrogates), or None."""
+    """Why ``text`` cannot be spec text (too long, control characters, lone surrogates), or None.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    limit : int
+        Maximum length in characters.
+    newlines : bool, optional
+        Allow newline and tab.
+
+    Returns
+    -------
+    str or None
+        The reason, or None when ``text`` is valid.
+    """
     if len(text) > limit:
         return f"too long ({len(text)} characters; at most {limit})"
     for ch in text:
@@ -44,7 +70,18 @@ def text_problem(text: str, limit: int, newlines: bool = False) -> str | None:
 
 
 def name_problem(name: object) -> str | None:
-    """Why ``name`` cannot name a joint, link, frame or motor, or None."""
+    """Why ``name`` cannot name a joint, link, frame or motor, or None.
+
+    Parameters
+    ----------
+    name : object
+        The value given as a name.
+
+    Returns
+    -------
+    str or None
+        The reason, or None when ``name`` is valid.
+    """
     if not isinstance(name, str) or not name.strip() or any(c.isspace() for c in name):
         return "expected a non-empty name without spaces"
     return text_problem(name, MAX_NAME)
@@ -62,7 +99,18 @@ def _identifier_problem(name: object, pattern: re.Pattern, expected: str, limit:
 
 
 def model_name_problem(name: object) -> str | None:
-    """Why ``name`` cannot name a model (a Python package and a C prefix), or None."""
+    """Why ``name`` cannot name a model (a Python package and a C prefix), or None.
+
+    Parameters
+    ----------
+    name : object
+        The value given as a name.
+
+    Returns
+    -------
+    str or None
+        The reason, or None when ``name`` is valid.
+    """
     problem = _identifier_problem(name, _MODEL, "starting with a letter (letters, digits, underscore)",
                                   MAX_MODEL_NAME)
     if problem is None and "__" in name:
@@ -71,7 +119,18 @@ def model_name_problem(name: object) -> str | None:
 
 
 def parameter_name_problem(name: object) -> str | None:
-    """Why ``name`` cannot name a parameter (it appears in formulas), or None."""
+    """Why ``name`` cannot name a parameter (it appears in formulas), or None.
+
+    Parameters
+    ----------
+    name : object
+        The value given as a name.
+
+    Returns
+    -------
+    str or None
+        The reason, or None when ``name`` is valid.
+    """
     problem = _identifier_problem(name, _ASCII_IDENTIFIER, "(letters, digits, underscore; not starting with a digit)",
                                   MAX_NAME)
     if problem is None and name in RESERVED_PARAMETERS:
@@ -82,6 +141,17 @@ def parameter_name_problem(name: object) -> str | None:
 
 
 def frame_kernel_names(frame: str) -> set[str]:
-    """Every kernel name that frame ``frame`` gets (all coordinate sets)."""
+    """Every kernel name that frame ``frame`` gets (all coordinate sets).
+
+    Parameters
+    ----------
+    frame : str
+        A frame name.
+
+    Returns
+    -------
+    set of str
+        ``<kernel>_<stem><suffix>`` for every frame kernel and coordinate suffix.
+    """
     stem = kernel_stem(frame)
     return {f"{k}_{stem}{s}" for k in FRAME_KERNELS for s in COORDINATE_SUFFIXES}

@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from modelgen.errors import SpecError, did_you_mean
+from modelgen.rotation import rpy_matrix
 from modelgen.spec.reader import Reader
-from modelgen.spec.rotation import rpy_matrix
 from modelgen.spec.types import Coupling, Friction, Inertial, Joint, Limits
 from modelgen.spec.urdf_xml import Element, read_xml
 
@@ -45,8 +45,23 @@ _ZERO3 = (0.0, 0.0, 0.0)
 
 @dataclasses.dataclass
 class UrdfChain:
-    """The subtree below ``base`` as spec joints (parents first), its links and the mimic couplings;
-    ``tips`` as named (empty: the whole tree moves) and ``tip``, the link the frame 'tip' aliases."""
+    """The subtree below ``base`` as spec joints (parents first), its links and the mimic couplings.
+
+    Parameters
+    ----------
+    base : str
+        The base link.
+    joints : tuple of Joint
+        The joints below ``base``, parents first.
+    links : dict
+        Link name → its :class:`~modelgen.spec.types.Inertial` (or None).
+    couplings : tuple of Coupling, optional
+        The mimic couplings.
+    tips : tuple of str, optional
+        The tips as named (empty: the whole tree moves).
+    tip : str or None, optional
+        The link the frame 'tip' aliases.
+    """
 
     base: str
     joints: tuple[Joint, ...]
@@ -73,7 +88,18 @@ class _Joint:
 
 
 def example_robot_data_dir() -> Path:
-    """The ``robots`` folder that the ``example-robot-data`` wheel installs."""
+    """The ``robots`` folder that the ``example-robot-data`` wheel installs.
+
+    Returns
+    -------
+    Path
+        The folder.
+
+    Raises
+    ------
+    FileNotFoundError
+        The package example-robot-data is not installed.
+    """
     from importlib import metadata
     try:
         dist = metadata.distribution("example-robot-data")
@@ -83,7 +109,25 @@ def example_robot_data_dir() -> Path:
 
 
 def resolve_urdf(ref: str, spec_path: Path) -> Path:
-    """The file a spec's ``urdf:`` names: ``example-robot-data://<path>`` or relative to the spec."""
+    """The file a spec's ``urdf:`` names: ``example-robot-data://<path>`` or relative to the spec.
+
+    Parameters
+    ----------
+    ref : str
+        The ``urdf:`` value.
+    spec_path : Path
+        Path of the YAML spec.
+
+    Returns
+    -------
+    Path
+        The URDF file (not checked to exist).
+
+    Raises
+    ------
+    FileNotFoundError
+        ``ref`` names example-robot-data, which is not installed.
+    """
     if ref.startswith(SCHEME):
         return example_robot_data_dir() / ref[len(SCHEME):]
     return (spec_path.parent / ref).resolve()
@@ -94,9 +138,17 @@ def load_urdf_chain(r: Reader, data: dict, spec_path: Path) -> UrdfChain:
 
     Parameters
     ----------
-    r : reader of the YAML spec (errors about ``urdf``, ``base``, ``tip``/``tips``, ``couplings`` keys)
-    data : the parsed YAML spec
-    spec_path : path of the YAML spec (relative URDF paths start there)
+    r : Reader
+        Reader of the YAML spec (errors about ``urdf``, ``base``, ``tip``/``tips``, ``couplings`` keys).
+    data : dict
+        The parsed YAML spec.
+    spec_path : Path
+        Path of the YAML spec (relative URDF paths start there).
+
+    Returns
+    -------
+    UrdfChain
+        The subtree below ``base``, its links, mimic couplings and tips.
 
     Raises
     ------
@@ -478,7 +530,8 @@ def matrix_rpy(rot: np.ndarray) -> tuple[float, float, float]:
 
     Parameters
     ----------
-    rot : a 3×3 rotation matrix
+    rot : numpy.ndarray
+        A 3×3 rotation matrix.
 
     Returns
     -------

@@ -21,7 +21,19 @@ MAX_ELEMENTS = 20_000
 
 @dataclasses.dataclass
 class Element:
-    """One XML element: ``tag``, ``attrib``, 1-based ``line`` of its start tag, ``children``."""
+    """One XML element: ``tag``, ``attrib``, 1-based ``line`` of its start tag, ``children``.
+
+    Parameters
+    ----------
+    tag : str
+        Element name.
+    attrib : dict of str to str
+        Its attributes.
+    line : int
+        1-based line of its start tag.
+    children : list of Element, optional
+        Its child elements, in file order.
+    """
 
     tag: str
     attrib: dict[str, str]
@@ -29,10 +41,35 @@ class Element:
     children: list[Element] = dataclasses.field(default_factory=list)
 
     def get(self, key: str, default: str | None = None) -> str | None:
+        """The attribute ``key``, or ``default`` when the element has none.
+
+        Parameters
+        ----------
+        key : str
+            Attribute name.
+        default : str or None, optional
+            Value when the attribute is missing.
+
+        Returns
+        -------
+        str or None
+            The attribute's value.
+        """
         return self.attrib.get(key, default)
 
     def findall(self, tag: str) -> list[Element]:
-        """Direct children named ``tag``, in file order."""
+        """Direct children named ``tag``, in file order.
+
+        Parameters
+        ----------
+        tag : str
+            Element name.
+
+        Returns
+        -------
+        list of Element
+            The matching children.
+        """
         return [c for c in self.children if c.tag == tag]
 
 
@@ -41,9 +78,19 @@ def read_xml(path: Path, shown: str, max_bytes: int = MAX_BYTES, max_elements: i
 
     Parameters
     ----------
-    path : file to read
-    shown : the file name used in error messages
-    max_bytes, max_elements : limits beyond which the file is rejected
+    path : Path
+        File to read.
+    shown : str
+        The file name used in error messages.
+    max_bytes : int, optional
+        Size limit in bytes beyond which the file is rejected.
+    max_elements : int, optional
+        Element count beyond which the file is rejected.
+
+    Returns
+    -------
+    Element
+        The root element.
 
     Raises
     ------

@@ -26,6 +26,18 @@ class LineMap(dict):
     """Maps a key path (``joints[1].link.mass``) to its 1-based line number."""
 
     def line(self, path: str) -> int | None:
+        """Line of ``path``, else of its closest recorded ancestor (e.g. ``joints[1]``), else of the root.
+
+        Parameters
+        ----------
+        path : str
+            Key path such as ``joints[1].link.mass``.
+
+        Returns
+        -------
+        int or None
+            1-based line, or None when unknown.
+        """
         while path:
             if path in self:
                 return self[path]
@@ -35,7 +47,27 @@ class LineMap(dict):
 
 
 def read_text(path: Path, shown: str, max_bytes: int = MAX_BYTES) -> str:
-    """The UTF-8 text of ``path`` (a leading BOM dropped), or SpecError naming the file and line."""
+    """The UTF-8 text of ``path`` (a leading BOM dropped), or SpecError naming the file and line.
+
+    Parameters
+    ----------
+    path : Path
+        File to read.
+    shown : str
+        The file name used in error messages.
+    max_bytes : int, optional
+        Size limit in bytes.
+
+    Returns
+    -------
+    str
+        The text.
+
+    Raises
+    ------
+    SpecError
+        The file cannot be read, is larger than ``max_bytes`` or is not UTF-8.
+    """
     try:
         with open(path, "rb") as fh:
             raw = fh.read(max_bytes + 1)
@@ -89,6 +121,26 @@ def load_yaml_with_lines(path: Path, shown: str) -> tuple[object, LineMap]:
     """Parse ``path``; return the plain Python data and its :class:`LineMap`.
 
     Duplicate keys are an error (YAML would silently keep the last one).
+
+    Parameters
+    ----------
+    path : Path
+        The YAML file.
+    shown : str
+        The file name used in error messages.
+
+    Returns
+    -------
+    data : object
+        The parsed data (safe YAML types only).
+    lines : LineMap
+        Key path → line of every key.
+
+    Raises
+    ------
+    SpecError
+        The file is unreadable, too large, too deep, has too many nodes, a recursive alias, a duplicate
+        key, is empty or is not valid YAML.
     """
     text = read_text(path, shown)
     _check_shape(text, shown)

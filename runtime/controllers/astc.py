@@ -51,34 +51,56 @@ from __future__ import annotations
 import numpy as np
 
 from generated import seed003_planar_arm as _arm
-from runtime.sim.api import Measurement, Reference, check_gain
+from runtime.sim.api import Controller, Measurement, Reference, check_gain
 from runtime.sim.sensors import VelocityEstimator
 
 
-class ASTC:
-    """Adaptive synchronized tracking control of k robots (seed 003, eqs. (9)–(26) as
-    reconstructed in the module docstring). Joint torque output, (k, NQ) [N·m].
+class ASTC(Controller):
+    """Adaptive synchronized tracking control of k robots (seed 003, eqs. (9)–(26)).
 
-    τ_i = Y^d(q_i, q̇_i, u_i, u̇_i; θ̂^k) θ̂_i^d − Ĵ_iᵀ(K_v r̂_i^x + K_p e_i + K_ε (ε_i − ε_{i−1})).
+    Joint torque output, (k, NQ) [N·m], as reconstructed in the module docstring:
+
+        τ_i = Y^d(q_i, q̇_i, u_i, u̇_i; θ̂^k) θ̂_i^d − Ĵ_iᵀ(K_v r̂_i^x + K_p e_i + K_ε (ε_i − ε_{i−1})).
 
     Promises: bounded signals and Δx_i, ε_i → 0 for the true regressor (module docstring);
     θ̂^k stays in [k_min, k_max]. Preconditions: references x^d, ẋ^d, ẍ^d in world axes (k, m)
     [m, m/s, m/s²]; measurement q, qd (k, NQ) and extra 'x' (k, ≥ m) world task positions [m];
     Ĵ invertible along the run (Assumption 3).
 
-    Parameters (keyword-only)
-    -------------------------
-    p : (k, NP) nominal parameters of each robot (only the non-estimated geometry is used; the
+    Parameters
+    ----------
+    p : array_like or None
+        (k, NP) nominal parameters of each robot (only the non-estimated geometry is used; the
         kinematic entries are replaced by θ̂^k). Default: k = 2 copies of P0.
-    theta_k0 : (k, P) initial kinematic estimates θ̂^k(0) [m].
-    theta_d0 : (k, L) initial dynamic estimates θ̂^d(0) (THETA_BASE_NAMES order, SI).
-    Lam : Λ > 0 [1/s], scalar or (m,).        beta : β > 0 [1/s], scalar or (m,).
-    K_v : > 0 [N·s/m], K_p : > 0 [N/m], K_eps : K_ε > 0 [N/m]; scalar or (m,).
-    L_k : > 0 kinematic adaptation gain, scalar or (P,).  L_d : > 0, scalar or (L,).
-    k_bounds : (k_min, k_max), 0 < k_min < k_max [m], projection box of θ̂^k; None: no
-        projection (the paper's unprojected law, for comparisons).
-    period : control period [s].  xd_cutoff_hz : > 0 [Hz] task-velocity filter.
-    m : task-space dimension (2: planar x, y).  model : generated package (seed003_planar_arm).
+    theta_k0 : array_like
+        (k, P) initial kinematic estimates θ̂^k(0) [m].
+    theta_d0 : array_like
+        (k, L) initial dynamic estimates θ̂^d(0) (THETA_BASE_NAMES order, SI).
+    Lam : float or array_like
+        Λ > 0 [1/s], scalar or (m,).
+    beta : float or array_like
+        β > 0 [1/s], scalar or (m,).
+    K_v : float or array_like
+        Velocity gain > 0 [N·s/m], scalar or (m,).
+    K_p : float or array_like
+        Position gain > 0 [N/m], scalar or (m,).
+    K_eps : float or array_like
+        Synchronization gain K_ε > 0 [N/m], scalar or (m,).
+    L_k : float or array_like
+        Kinematic adaptation gain > 0, scalar or (P,).
+    L_d : float or array_like
+        Dynamic adaptation gain > 0, scalar or (L,).
+    k_bounds : tuple or None
+        (k_min, k_max), 0 < k_min < k_max [m], projection box of θ̂^k; None: no projection
+        (the paper's unprojected law, for comparisons).
+    period : float
+        Control period [s].
+    xd_cutoff_hz : float
+        Task-velocity filter cutoff > 0 [Hz].
+    m : int
+        Task-space dimension (2: planar x, y).
+    model : module or None
+        Generated package (default seed003_planar_arm).
     """
 
     output = "joint_torque"
@@ -143,14 +165,31 @@ class ASTC:
 
     # -- helpers --------------------------------------------------------------------------------
     def p_hat(self) -> np.ndarray:
-        """(k, NP): each robot's p with the kinematic entries replaced by θ̂^k."""
+        """Each robot's parameters with the kinematic entries replaced by θ̂^k.
+
+        Returns
+        -------
+        numpy.ndarray
+            (k, NP) parameter vectors.
+        """
         p = self.p.copy()
         p[:, self.kin_idx] = self.theta_k
         return p
 
     @staticmethod
     def sync_errors(dx) -> np.ndarray:
-        """ε (..., k, m) from Δx (..., k, m): ε_i = Δx_i − Δx_{i+1} (cyclic over the k robots, eq. (9))."""
+        """Synchronization errors ε_i = Δx_i − Δx_{i+1} (cyclic over the k robots, eq. (9)).
+
+        Parameters
+        ----------
+        dx : numpy.ndarray
+            (..., k, m) position errors Δx [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            ε (..., k, m) [m].
+        """
         return dx - np.roll(dx, -1, axis=-2)
 
     def _task_velocity(self, x, y):
@@ -159,7 +198,22 @@ class ASTC:
         return self._xd_filter.estimate(x, self.period)
 
     def update(self, t: float, y: Measurement, ref: Reference) -> np.ndarray:
-        """Joint torques (k, NQ) [N·m]; advances η, θ̂^k, θ̂^d by one control period."""
+        """Return the joint torques and advance η, θ̂^k, θ̂^d by one control period.
+
+        Parameters
+        ----------
+        t : float
+            Control instant [s].
+        y : Measurement
+            q, qd (k, NQ) and extra 'x' (k, ≥ m) world task positions [m].
+        ref : Reference
+            x^d, ẋ^d, ẍ^d (k, m) in world axes.
+
+        Returns
+        -------
+        numpy.ndarray
+            τ (k, NQ) [N·m].
+        """
         mdl, k, m = self.model, self.k, self.m
         q = np.asarray(y.q, dtype=float).reshape(k, mdl.NQ)
         qd = np.asarray(y.qd, dtype=float).reshape(k, mdl.NQ)
@@ -199,14 +253,45 @@ class ASTC:
 
 
 class AJTC(ASTC):
-    """Independent adaptive Jacobian tracking control (seed 003 Remark 4, Cheah et al. 2006):
-    :class:`ASTC` with β = 0 and K_ε = 0. Parameters as ASTC without ``beta`` and ``K_eps``."""
+    """Independent adaptive Jacobian tracking control (seed 003 Remark 4, Cheah et al. 2006).
 
-    def __init__(self, **kw):
-        for bad in ("beta", "K_eps"):
-            if bad in kw:
-                raise TypeError(f"AJTC: unexpected keyword {bad!r} (AJTC is ASTC with beta = K_eps = 0)")
-        super().__init__(beta=0.0, K_eps=0.0, **kw)
+    :class:`ASTC` with β = 0 and K_ε = 0 (no synchronization).
+
+    Parameters
+    ----------
+    p : array_like or None
+        (k, NP) nominal parameters (see :class:`ASTC`).
+    theta_k0 : array_like
+        (k, P) initial kinematic estimates [m].
+    theta_d0 : array_like
+        (k, L) initial dynamic estimates.
+    Lam : float or array_like
+        Λ > 0 [1/s].
+    K_v : float or array_like
+        Velocity gain > 0 [N·s/m].
+    K_p : float or array_like
+        Position gain > 0 [N/m].
+    L_k : float or array_like
+        Kinematic adaptation gain > 0.
+    L_d : float or array_like
+        Dynamic adaptation gain > 0.
+    k_bounds : tuple or None
+        Projection box (k_min, k_max) [m] of θ̂^k.
+    period : float
+        Control period [s].
+    xd_cutoff_hz : float
+        Task-velocity filter cutoff [Hz].
+    m : int
+        Task-space dimension.
+    model : module or None
+        Generated package (default seed003_planar_arm).
+    """
+
+    def __init__(self, *, p=None, theta_k0, theta_d0, Lam=2.0, K_v=50.0, K_p=100.0, L_k=0.5, L_d=0.5,
+                 k_bounds=(0.05, 2.0), period=5e-3, xd_cutoff_hz=20.0, m=2, model=None):
+        super().__init__(p=p, theta_k0=theta_k0, theta_d0=theta_d0, Lam=Lam, beta=0.0, K_v=K_v, K_p=K_p,
+                         K_eps=0.0, L_k=L_k, L_d=L_d, k_bounds=k_bounds, period=period,
+                         xd_cutoff_hz=xd_cutoff_hz, m=m, model=model)
 
     def _gain_beta(self, beta, shape):
         return np.zeros(shape)
@@ -216,14 +301,48 @@ class AJTC(ASTC):
 
 
 class AJSC(ASTC):
-    """Approximate-Jacobian synchronized control (seed 003 Remark 6): :class:`ASTC` with the
-    kinematic adaptation (25) removed, Ĵ = J(q; θ̂^k(0)) fixed (the paper: r̂ = 0.5 m).
-    Parameters as ASTC without ``L_k``."""
+    """Approximate-Jacobian synchronized control (seed 003 Remark 6).
 
-    def __init__(self, **kw):
-        if "L_k" in kw:
-            raise TypeError("AJSC: unexpected keyword 'L_k' (AJSC has no kinematic adaptation)")
-        super().__init__(L_k=0.0, **kw)
+    :class:`ASTC` with the kinematic adaptation (25) removed, Ĵ = J(q; θ̂^k(0)) fixed (the
+    paper: r̂ = 0.5 m).
+
+    Parameters
+    ----------
+    p : array_like or None
+        (k, NP) nominal parameters (see :class:`ASTC`).
+    theta_k0 : array_like
+        (k, P) fixed kinematic estimates [m].
+    theta_d0 : array_like
+        (k, L) initial dynamic estimates.
+    Lam : float or array_like
+        Λ > 0 [1/s].
+    beta : float or array_like
+        β > 0 [1/s].
+    K_v : float or array_like
+        Velocity gain > 0 [N·s/m].
+    K_p : float or array_like
+        Position gain > 0 [N/m].
+    K_eps : float or array_like
+        Synchronization gain > 0 [N/m].
+    L_d : float or array_like
+        Dynamic adaptation gain > 0.
+    k_bounds : tuple or None
+        Projection box (k_min, k_max) [m].
+    period : float
+        Control period [s].
+    xd_cutoff_hz : float
+        Task-velocity filter cutoff [Hz].
+    m : int
+        Task-space dimension.
+    model : module or None
+        Generated package (default seed003_planar_arm).
+    """
+
+    def __init__(self, *, p=None, theta_k0, theta_d0, Lam=2.0, beta=1.0, K_v=50.0, K_p=100.0, K_eps=110.0,
+                 L_d=0.5, k_bounds=(0.05, 2.0), period=5e-3, xd_cutoff_hz=20.0, m=2, model=None):
+        super().__init__(p=p, theta_k0=theta_k0, theta_d0=theta_d0, Lam=Lam, beta=beta, K_v=K_v, K_p=K_p,
+                         K_eps=K_eps, L_k=0.0, L_d=L_d, k_bounds=k_bounds, period=period,
+                         xd_cutoff_hz=xd_cutoff_hz, m=m, model=model)
 
     def _gain_lk(self, L_k, shape):
         return np.zeros(shape)

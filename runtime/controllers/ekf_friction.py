@@ -74,22 +74,32 @@ def _psd(name: str, value, n: int) -> np.ndarray:
 class FrictionEKF:
     """EKF on [θ, θ̇, τ, b, c] of one motor (seed 001 friction observer, nonlinear transition).
 
-    Parameters (keyword-only)
+    Parameters
     ----------
-    inertia : float, I [kg·m²] (motor rotor inertia J_m when τ is the spring torque).
-    dt : float, sample time T [s].
-    Q : (5,) or (5, 5) process covariance per step [rad², (rad/s)², (N·m)², (N·m·s/rad)², (N·m)²].
-    R : float or (2,) / (2, 2): encoder variance [rad²] (and torque-sensor variance [(N·m)²]).
-    smoothing : ε [rad/s] of f(v) = tanh(v/ε).
-    damping : known viscous part B [N·m·s/rad] (b is the friction on top of it).
-    freeze_below : |v̂| [rad/s] under which b and c are not updated (0 disables).
-    x0, P0 : initial state (5,) and covariance.
+    inertia : float
+        I [kg·m²] (motor rotor inertia J_m when τ is the spring torque).
+    period : float
+        Sample period T [s].
+    Q : array_like
+        (5,) or (5, 5) process covariance per step [rad², (rad/s)², (N·m)², (N·m·s/rad)², (N·m)²].
+    R : float or array_like
+        Encoder variance [rad²], or (2,) / (2, 2) with the torque-sensor variance [(N·m)²].
+    smoothing : float
+        ε [rad/s] of f(v) = tanh(v/ε).
+    damping : float
+        Known viscous part B [N·m·s/rad] (b is the friction on top of it).
+    freeze_below : float
+        |v̂| [rad/s] under which b and c are not updated (0 disables).
+    x0 : array_like or None
+        (5,) initial state (default zeros).
+    P0 : array_like or None
+        (5, 5) or (5,) initial covariance.
     """
 
-    def __init__(self, *, inertia, dt, Q, R, smoothing=0.02, damping=0.0, freeze_below=0.0,
+    def __init__(self, *, inertia, period, Q, R, smoothing=0.02, damping=0.0, freeze_below=0.0,
                  x0=None, P0=None):
         self.inertia = float(check_gain("inertia", inertia))
-        self.dt = float(check_gain("dt", dt))
+        self.period = float(check_gain("period", period))
         self.smoothing = float(check_gain("smoothing", smoothing))
         self.damping = float(check_gain("damping", damping, positive=False))
         self.freeze_below = float(check_gain("freeze_below", freeze_below, positive=False))
@@ -105,12 +115,24 @@ class FrictionEKF:
         self.reset()
 
     def reset(self) -> None:
+        """State and covariance back to x0, P0."""
         self.x = self.x0.copy()
         self.P = self.P0.copy()
 
     # -- model ---------------------------------------------------------------------------------
     def sign(self, v):
-        """Smoothed sign f(v) = tanh(v/ε) [-]."""
+        """Smoothed sign f(v) = tanh(v/ε).
+
+        Parameters
+        ----------
+        v : array_like
+            Velocity [rad/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            f(v) [-], same shape.
+        """
         return np.tanh(np.asarray(v, dtype=float) / self.smoothing)
 
     def _parts(self, x, u):
@@ -121,7 +143,7 @@ class FrictionEKF:
         dalpha = -2 * s * (1 - s * s) / eps ** 2
         beta = self.damping + b + alpha * c
         w = u - tau - c * (s - alpha * v)
-        I, T = self.inertia, self.dt
+        I, T = self.inertia, self.period
         p1, d1, p2, d2 = _phi(beta * T / I)
         a1 = np.exp(-beta * T / I)
         a2, a3 = T * p1, T * T / I * p2
@@ -129,12 +151,38 @@ class FrictionEKF:
         return th, v, s, alpha, dalpha, beta, w, a1, a2, a3, da1, da2, da3, c
 
     def transition(self, x, u: float) -> np.ndarray:
-        """x⁺ = F(x, u): the exact ZOH step of the locally linearized motor ODE (module doc)."""
+        """Return x⁺ = F(x, u): the exact ZOH step of the locally linearized motor ODE (module doc).
+
+        Parameters
+        ----------
+        x : array_like
+            (5,) state [θ, θ̇, τ, b, c].
+        u : float
+            Motor torque held over the step [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            x⁺ (5,).
+        """
         th, v, s, alpha, _, _, w, a1, a2, a3, *_ = self._parts(x, u)
         return np.array([th + a2 * v + a3 * w, a1 * v + a2 / self.inertia * w, x[2], x[3], x[4]])
 
     def transition_jacobian(self, x, u: float) -> np.ndarray:
-        """∂F/∂x (5, 5) of :meth:`transition` (analytic; tests compare finite differences)."""
+        """Return ∂F/∂x of :meth:`transition` (analytic; tests compare finite differences).
+
+        Parameters
+        ----------
+        x : array_like
+            (5,) state [θ, θ̇, τ, b, c].
+        u : float
+            Motor torque held over the step [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            (5, 5) Jacobian.
+        """
         th, v, s, alpha, dalpha, beta, w, a1, a2, a3, da1, da2, da3, c = self._parts(x, u)
         I = self.inertia
         dbeta = {"v": c * dalpha, "b": 1.0, "c": alpha}
@@ -154,12 +202,28 @@ class FrictionEKF:
 
     # -- filter --------------------------------------------------------------------------------
     def predict(self, u: float) -> None:
+        """Propagate state and covariance over one sample with the held torque.
+
+        Parameters
+        ----------
+        u : float
+            Motor torque over the last sample [N·m] (non-finite reads as 0).
+        """
         u = float(u) if np.isfinite(u) else 0.0
         F = self.transition_jacobian(self.x, u)
         self.x = self.transition(self.x, u)
         self.P = F @ self.P @ F.T + self.Q
 
     def update(self, theta: float, tau=None) -> None:
+        """Correct with the encoder (and the torque sensor when R is 2×2).
+
+        Parameters
+        ----------
+        theta : float
+            Measured motor position [rad].
+        tau : float or None
+            Measured spring torque [N·m].
+        """
         if tau is not None and self.R.shape == (2, 2):
             H, y = np.array([[1.0, 0, 0, 0, 0], [0, 0, 1.0, 0, 0]]), np.array([theta, tau], float)
             R = self.R
@@ -178,13 +242,41 @@ class FrictionEKF:
         self.x[3:] = np.maximum(self.x[3:], 0.0)
 
     def step(self, u_prev: float, theta: float, tau=None) -> np.ndarray:
-        """Predict with the torque held over the last sample, then update with θ (and τ)."""
+        """Predict with the torque held over the last sample, then update with θ (and τ).
+
+        Parameters
+        ----------
+        u_prev : float
+            Motor torque applied over the last sample [N·m].
+        theta : float
+            Measured motor position [rad].
+        tau : float or None
+            Measured spring torque [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            The state estimate (5,) [θ, θ̇, τ, b, c].
+        """
         self.predict(u_prev)
         self.update(theta, tau)
         return self.x.copy()
 
     def compensation(self, velocity=None, sign: str = "smooth") -> float:
-        """τ̂_f = b̂ v + ĉ sgn(v) [N·m]; v = EKF velocity unless given; sign 'smooth' or 'hard'."""
+        """Return the friction estimate τ̂_f = b̂ v + ĉ sgn(v).
+
+        Parameters
+        ----------
+        velocity : float or None
+            v [rad/s]; the EKF velocity when None.
+        sign : str
+            'smooth' (tanh(v/ε)) or 'hard' (sign(v)).
+
+        Returns
+        -------
+        float
+            τ̂_f [N·m].
+        """
         v = self.x[1] if velocity is None else float(velocity)
         if sign not in ("smooth", "hard"):
             raise ValueError(f"sign={sign!r}: expected 'smooth' or 'hard'")
@@ -195,14 +287,37 @@ class FrictionEKF:
 class FrictionObserverBank:
     """One :class:`FrictionEKF` per drive coordinate; arrays in, arrays out (motor space).
 
-    ``inertia``, ``damping`` : (n,) [kg·m², N·m·s/rad]; other keywords as :class:`FrictionEKF`
-    (shared by all coordinates). ``sign`` : 'smooth' (f of the EKF velocity) or 'hard' (sign of
-    the differenced encoder, given as ``velocity`` to :meth:`compensation`). ``observe`` : (n,)
-    bool, coordinates with a friction observer (the others get no compensation, e.g. a drive
-    coordinate whose motor has no friction). ``gain`` : κ ∈ [0, 1.5], τ̂_f is scaled by κ.
+    Parameters
+    ----------
+    inertia : array_like
+        (n,) motor inertias [kg·m²].
+    period : float
+        Sample period T [s].
+    Q : array_like
+        Process covariance of every filter (see :class:`FrictionEKF`).
+    R : float or array_like
+        Measurement covariance of every filter.
+    damping : array_like or None
+        (n,) known viscous damping [N·m·s/rad] (default zeros).
+    sign : str
+        'smooth' (f of the EKF velocity) or 'hard' (sign of the differenced encoder, given as
+        ``velocity`` to :meth:`compensation`).
+    observe : array_like or None
+        (n,) bool, coordinates with a friction observer (the others get no compensation).
+    gain : float
+        κ ∈ [0, 1.5]; τ̂_f is scaled by κ.
+    smoothing : float
+        ε [rad/s] of tanh(v/ε).
+    freeze_below : float
+        |v̂| [rad/s] under which b and c are not updated.
+    x0 : array_like or None
+        (5,) initial state of every filter.
+    P0 : array_like or None
+        Initial covariance of every filter.
     """
 
-    def __init__(self, *, inertia, damping=None, sign="smooth", observe=None, gain=1.0, **kw):
+    def __init__(self, *, inertia, period, Q, R, damping=None, sign="smooth", observe=None, gain=1.0,
+                 smoothing=0.02, freeze_below=0.0, x0=None, P0=None):
         inertia = np.atleast_1d(np.asarray(inertia, dtype=float))
         damping = np.zeros_like(inertia) if damping is None else np.broadcast_to(damping, inertia.shape)
         if sign not in ("smooth", "hard"):
@@ -213,23 +328,54 @@ class FrictionObserverBank:
         self.sign = sign
         self.n = len(inertia)
         self.observe = np.ones(self.n, bool) if observe is None else np.asarray(observe, bool).reshape(self.n)
-        self.filters = [FrictionEKF(inertia=i, damping=d, **kw) for i, d in zip(inertia, damping)]
+        self.filters = [FrictionEKF(inertia=i, damping=d, period=period, Q=Q, R=R, smoothing=smoothing,
+                                    freeze_below=freeze_below, x0=x0, P0=P0) for i, d in zip(inertia, damping)]
 
     def reset(self) -> None:
+        """Reset every filter."""
         for f in self.filters:
             f.reset()
 
     def step(self, u_prev, theta, tau=None) -> None:
+        """Advance every observed filter by one sample.
+
+        Parameters
+        ----------
+        u_prev : numpy.ndarray
+            (n,) motor torques applied over the last sample [N·m].
+        theta : numpy.ndarray
+            (n,) measured motor positions [rad].
+        tau : numpy.ndarray or None
+            (n,) measured spring torques [N·m].
+        """
         for i, f in enumerate(self.filters):
             if self.observe[i]:
                 f.step(u_prev[i], theta[i], None if tau is None else tau[i])
 
     @property
     def estimates(self) -> np.ndarray:
-        """(n, 5) current [θ, θ̇, τ, b, c] per coordinate."""
+        """Current estimates [θ, θ̇, τ, b, c] per coordinate.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, 5).
+        """
         return np.array([f.x for f in self.filters])
 
     def compensation(self, velocity=None) -> np.ndarray:
+        """Return κ τ̂_f per coordinate (zero where not observed).
+
+        Parameters
+        ----------
+        velocity : array_like or None
+            (n,) velocities [rad/s] for the sign; the EKF velocities when None.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n,) [N·m].
+        """
         v = [None] * self.n if velocity is None else velocity
         return self.gain * np.array([f.compensation(v[i], self.sign) if self.observe[i] else 0.0
                                      for i, f in enumerate(self.filters)])

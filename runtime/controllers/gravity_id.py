@@ -27,10 +27,25 @@ import numpy as np
 
 
 def quasi_static_link(theta, gravity, stiffness, iterations=4, tol=0.0):
-    """φ̂ (n,) [rad] from motor positions θ (n,) by φ̂ ← θ − K⁻¹ g(φ̂), and the step sizes.
+    """Link positions φ̂ from motor positions θ by the fixed point φ̂ ← θ − K⁻¹ g(φ̂).
 
-    gravity : callable φ -> g (n,) [N·m] (e.g. model.G_drive); stiffness K (n,) [N·m/rad].
-    Returns (φ̂, steps) with steps[i] = ‖φ̂_{i+1} − φ̂_i‖_∞ [rad]; stops early below ``tol``.
+    Parameters
+    ----------
+    theta : array_like
+        (n,) motor positions [rad].
+    gravity : callable
+        φ -> g (n,) [N·m] (e.g. model.G_drive).
+    stiffness : array_like
+        K (n,) [N·m/rad].
+    iterations : int
+        Maximum number of iterations.
+    tol : float
+        Stop when a step is ≤ tol [rad].
+
+    Returns
+    -------
+    tuple
+        (φ̂ (n,) [rad], steps) with steps[i] = ‖φ̂_{i+1} − φ̂_i‖_∞ [rad].
     """
     th = np.asarray(theta, dtype=float)
     K = np.asarray(stiffness, dtype=float)
@@ -45,10 +60,25 @@ def quasi_static_link(theta, gravity, stiffness, iterations=4, tol=0.0):
 
 
 def mass_regressor(G, q, p, mass_index):
-    """H(q) (n, k): column j = G(q, p with mass j = 1 and the other listed masses 0) [N·m/kg].
+    """Mass regressor H(q): column j = G(q, p with mass j = 1 and the other listed masses 0).
 
-    G : the generated gravity function G(q, p) (any coordinates); mass_index : indices into p.
     Exact because G is linear in the masses when the COM positions are fixed.
+
+    Parameters
+    ----------
+    G : callable
+        The generated gravity function G(q, p) (any coordinates).
+    q : array_like
+        Positions (n,) [rad].
+    p : array_like
+        Parameter vector.
+    mass_index : list of int
+        Indices of the k masses in p.
+
+    Returns
+    -------
+    numpy.ndarray
+        H (n, k) [N·m/kg].
     """
     p = np.array(p, dtype=float)
     cols = []
@@ -61,8 +91,20 @@ def mass_regressor(G, q, p, mass_index):
 
 
 def mass_regressor_from_Yg(Yg, coms):
-    """H (n, k) from a gravity regressor Y_g (n, 4k) with θ_g = [m, m c_x, m c_y, m c_z] per link
-    and known COMs ``coms`` (k, 3) [m]: H_j = Y_g[:, 4j] + Y_g[:, 4j+1:4j+4] c_j."""
+    """Mass regressor from the gravity regressor: H_j = Y_g[:, 4j] + Y_g[:, 4j+1:4j+4] c_j.
+
+    Parameters
+    ----------
+    Yg : array_like
+        (n, 4k) gravity regressor with θ_g = [m, m c_x, m c_y, m c_z] per link.
+    coms : array_like
+        (k, 3) known centres of mass [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        H (n, k) [N·m/kg].
+    """
     Yg = np.asarray(Yg, dtype=float)
     coms = np.asarray(coms, dtype=float)
     k = coms.shape[0]
@@ -72,10 +114,23 @@ def mass_regressor_from_Yg(Yg, coms):
 
 
 def identify_masses(H_list, tau_list, rcond=1e-9):
-    """Least-squares masses from N poses: H_list (N, n, k) [N·m/kg], tau_list (N, n) [N·m].
+    """Least-squares masses from N static poses (seed 001 gravity identification).
 
-    Returns (M̂ (k,) [kg], residual_rms [N·m], identifiable (k,) bool); unidentifiable masses
-    (zero regressor column) are NaN. Raises ValueError when the shapes disagree or N·n < k."""
+    Parameters
+    ----------
+    H_list : array_like
+        (N, n, k) mass regressors [N·m/kg].
+    tau_list : array_like
+        (N, n) measured gravity torques [N·m].
+    rcond : float
+        Cut-off of the least-squares solve.
+
+    Returns
+    -------
+    tuple
+        (M̂ (k,) [kg], residual_rms [N·m], identifiable (k,) bool); unidentifiable masses
+        (zero regressor column) are NaN.
+    """
     H = np.asarray(H_list, dtype=float)
     tau = np.asarray(tau_list, dtype=float)
     if H.ndim != 3 or tau.shape != H.shape[:2]:

@@ -8,15 +8,18 @@ motor coordinates are φ = A q; g_m(φ) = G_drive(φ) the gravity torque there.
 
 Joint impedance (seed 001, "Joint Space Impedance Control"):
 
-    u_c = −K_c (θ − θ_s) − D_c (θ̇ − θ̇_s),   K_c⁻¹ = K_d⁻¹ − K⁻¹,  D_c = D_d
+    u_c = −K_c (θ − θ_s) − D_c (θ̇ − θ̇_s),   K_c⁻¹ = K_q⁻¹ − K⁻¹,  D_c = D_q
     u   = J_m J_c⁻¹ u_c + (1 − J_m J_c⁻¹) τ_s + τ̂_f        (joint-torque feedback; J_c = J_m: none)
 
+(K_q, D_q: the desired joint stiffness and damping, the paper's K_d, D_d; renamed so K_d always
+means a derivative gain, docs/developers.md "Runtime naming".)
+
 θ_s is never defined in the paper. Statically u = τ_s, so the motor spring K_c and the joint
-spring K act in series, τ_s = −K_d (φ − θ_s), and the link equation g_m(φ) = τ_s + τ_ext gives
-the target τ_ext = K_d (φ − φ_d) + g_m(φ) − g_m(φ_d) (the desired impedance about φ_d, zero
+spring K act in series, τ_s = −K_q (φ − θ_s), and the link equation g_m(φ) = τ_s + τ_ext gives
+the target τ_ext = K_q (φ − φ_d) + g_m(φ) − g_m(φ_d) (the desired impedance about φ_d, zero
 error without load) exactly when
 
-    θ_s = φ_d + K_d⁻¹ g_m(φ_d),   θ̇_s = φ̇_d.
+    θ_s = φ_d + K_q⁻¹ g_m(φ_d),   θ̇_s = φ̇_d.
 
 (Equivalently a gravity feed-forward g_m(φ_d) with θ_s = φ_d + K⁻¹ g_m(φ_d).) The printed damping
 on θ̇ alone makes the regulation law; for tracking it acts on θ̇ − θ̇_s (the target impedance
@@ -38,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 
 from runtime.controllers.gravity_id import quasi_static_link
-from runtime.sim.api import Measurement, Reference, check_gain
+from runtime.sim.api import Controller, Measurement, Reference, check_gain
 
 
 def _elastic(model, p):
@@ -56,9 +59,22 @@ def _motor_signals(y: Measurement):
 
 
 def series_stiffness(J, K_x, K):
-    """Stiffness at the real fingertip, (K_x⁻¹ + J K⁻¹ Jᵀ)⁻¹ (3, 3) [N/m].
+    """Stiffness at the real fingertip, (K_x⁻¹ + J K⁻¹ Jᵀ)⁻¹ (the joint springs in series).
 
-    J : (3, n) drive-space Jacobian [m/rad]; K_x : (3,) or (3, 3) [N/m]; K : (n,) [N·m/rad]."""
+    Parameters
+    ----------
+    J : array_like
+        (3, n) drive-space Jacobian [m/rad].
+    K_x : array_like
+        (3,) or (3, 3) motor-side Cartesian stiffness [N/m].
+    K : array_like
+        (n,) joint stiffness [N·m/rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        (3, 3) [N/m].
+    """
     J = np.asarray(J, dtype=float)
     Kx = np.diag(np.broadcast_to(K_x, (3,))) if np.ndim(K_x) <= 1 else np.asarray(K_x, float)
     C = np.linalg.inv(Kx) + J @ np.diag(1.0 / np.asarray(K, float)) @ J.T
@@ -89,55 +105,94 @@ class _Friction:
         v = None
         if self.friction.sign == "hard":
             prev = th if self._th_prev is None else self._th_prev
-            v = (th - prev) / self.friction.filters[0].dt
+            v = (th - prev) / self.friction.filters[0].period
         self._th_prev = th.copy()
         return self.friction.compensation(v)
 
 
-class JointImpedance(_Friction):
+class JointImpedance(_Friction, Controller):
     """Passivity-based joint impedance of an elastic finger; output motor torque (n,) [N·m].
 
-    Parameters (keyword-only)
+    Parameters
     ----------
-    model : generated seed-001 package (elastic_params, G_drive, ACTUATION).
-    K_d : (n,) or scalar desired stiffness per drive coordinate [N·m/rad], 0 < K_d < K.
-    D_d : (n,) or scalar damping [N·m·s/rad], > 0.
-    J_c : (n,) desired apparent motor inertia [kg·m²] for joint-torque feedback, None = J_m
-        (the printed law, no torque feedback). Needs 'tau_sensor' in the measurement.
-    gravity : bool, put g_m(φ_d) into θ_s (module doc).
-    friction : a FrictionObserverBank (adds τ̂_f), or None.
-    p : model parameters.
+    model : module
+        Generated seed-001 package (elastic_params, G_drive, ACTUATION).
+    K_q : float or array_like
+        (n,) or scalar desired stiffness per drive coordinate [N·m/rad], 0 < K_q < K.
+    D_q : float or array_like
+        (n,) or scalar desired damping [N·m·s/rad], > 0.
+    J_c : float or array_like or None
+        (n,) desired apparent motor inertia [kg·m²] for joint-torque feedback; None = J_m (the
+        printed law, no torque feedback). Needs 'tau_sensor' in the measurement.
+    gravity : bool
+        Put g_m(φ_d) into θ_s (module doc).
+    friction : FrictionObserverBank or None
+        Adds τ̂_f.
+    p : array_like or None
+        Model parameters (default P0).
 
+    Notes
+    -----
     ``ref.pos`` / ``ref.vel``: desired joint positions q_d (NQ,) [rad] and rates.
-    Precondition: K_d < K per coordinate, else K_c < 0 (rejected).
+    Precondition: K_q < K per coordinate, else K_c < 0 (rejected).
     """
 
     output = "motor_torque"
 
-    def __init__(self, *, model, K_d, D_d, J_c=None, gravity=True, friction=None, p=None):
+    def __init__(self, *, model, K_q, D_q, J_c=None, gravity=True, friction=None, p=None):
         self.model, self.p = model, np.array(model.P0 if p is None else p, dtype=float)
         self.A = np.asarray(model.ACTUATION, dtype=float)
         n = self.n = self.A.shape[0]
         self.K, self.J_m, _ = _elastic(model, self.p)
-        self.K_d = check_gain("K_d", K_d, shape=(n,))
-        if np.any(self.K_d >= self.K):
-            raise ValueError(f"gain K_d={self.K_d.tolist()}: must be < the joint stiffness K={self.K.tolist()} "
-                             "(K_c⁻¹ = K_d⁻¹ − K⁻¹ would be ≤ 0)")
-        self.K_c = 1.0 / (1.0 / self.K_d - 1.0 / self.K)
-        self.D_c = check_gain("D_d", D_d, shape=(n,))
+        self.K_q = check_gain("K_q", K_q, shape=(n,))
+        if np.any(self.K_q >= self.K):
+            raise ValueError(f"gain K_q={self.K_q.tolist()}: must be < the joint stiffness K={self.K.tolist()} "
+                             "(K_c⁻¹ = K_q⁻¹ − K⁻¹ would be ≤ 0)")
+        self.K_c = 1.0 / (1.0 / self.K_q - 1.0 / self.K)
+        self.D_c = check_gain("D_q", D_q, shape=(n,))
         self.J_c = None if J_c is None else check_gain("J_c", J_c, shape=(n,))
         self.gravity = bool(gravity)
         self._init_friction(friction, n)
         self.reset()
 
     def setpoint(self, q_d, qd_d):
-        """θ_s (n,), θ̇_s (n,) [rad, rad/s] for desired joint positions q_d and rates."""
+        """Motor set-point θ_s = φ_d + K_q⁻¹ g_m(φ_d), θ̇_s = A q̇_d (module doc).
+
+        Parameters
+        ----------
+        q_d : array_like
+            (NQ,) desired joint positions [rad].
+        qd_d : array_like
+            (NQ,) desired joint rates [rad/s].
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (θ_s (n,) [rad], θ̇_s (n,) [rad/s]).
+        """
         phi = self.A @ np.asarray(q_d, dtype=float)
-        th_s = phi + (self.model.G_drive(phi, self.p) / self.K_d if self.gravity else 0.0)
+        th_s = phi + (self.model.G_drive(phi, self.p) / self.K_q if self.gravity else 0.0)
         return th_s, self.A @ np.asarray(qd_d, dtype=float)
 
     def law(self, th, thd, q_d, qd_d, tau_s=None, tau_f=0.0):
-        """The motor torque u (n,) [N·m] of the module doc for motor θ, θ̇ (n,)."""
+        """The motor torque of the module doc, u = J_m J_c⁻¹ u_c + (1 − J_m J_c⁻¹) τ_s + τ̂_f.
+
+        Parameters
+        ----------
+        th, thd : numpy.ndarray
+            (n,) motor positions [rad] and rates [rad/s].
+        q_d, qd_d : array_like
+            (NQ,) desired joint positions [rad] and rates [rad/s].
+        tau_s : numpy.ndarray or None
+            (n,) measured spring torque [N·m] (needed with J_c).
+        tau_f : float or numpy.ndarray
+            Friction compensation τ̂_f [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            u (n,) [N·m].
+        """
         th_s, thd_s = self.setpoint(q_d, qd_d)
         u = -self.K_c * (th - th_s) - self.D_c * (thd - thd_s)
         if self.J_c is not None:
@@ -155,17 +210,30 @@ class JointImpedance(_Friction):
         return u
 
 
-class CartesianImpedance(_Friction):
+class CartesianImpedance(_Friction, Controller):
     """Cartesian fingertip impedance on motor positions (seed 001 complete law); motor torque.
 
-    Parameters (keyword-only)
+    Parameters
     ----------
-    model : generated seed-001 package (fk_drive, jacobian_drive, G_drive, elastic_params).
-    K_x : (3,) or scalar stiffness [N/m] (paper: 1300). D_x : (3,) or scalar damping [N·s/m].
-    gravity : 'quasi_static' (ḡ(θ) = g_m(φ̂), :func:`quasi_static_link`), 'motor' (g_m(θ)) or
-        'none'. gravity_iterations : fixed-point iterations for φ̂ (≥ 1).
-    friction : FrictionObserverBank or None. frame : generated frame name. p : parameters.
+    model : module
+        Generated seed-001 package (fk_drive, jacobian_drive, G_drive, elastic_params).
+    K_x : float or array_like
+        (3,) or scalar stiffness [N/m] (paper: 1300).
+    D_x : float or array_like
+        (3,) or scalar damping [N·s/m].
+    gravity : str
+        'quasi_static' (ḡ(θ) = g_m(φ̂), :func:`quasi_static_link`), 'motor' (g_m(θ)) or 'none'.
+    gravity_iterations : int
+        Fixed-point iterations for φ̂ (≥ 1).
+    friction : FrictionObserverBank or None
+        Adds τ̂_f.
+    frame : str
+        Generated frame name of the fingertip.
+    p : array_like or None
+        Model parameters (default P0).
 
+    Notes
+    -----
     ``ref.pos``: desired fingertip position x_d (3,) [m], base frame; ``ref.vel`` unused (the
     printed law damps ẋ = J θ̇).
     """
@@ -191,7 +259,18 @@ class CartesianImpedance(_Friction):
         self.reset()
 
     def gravity_torque(self, th):
-        """ḡ(θ) (n,) [N·m] per the ``gravity`` option."""
+        """Gravity compensation ḡ(θ) per the ``gravity`` option.
+
+        Parameters
+        ----------
+        th : numpy.ndarray
+            (n,) motor positions [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            (n,) [N·m].
+        """
         if self.gravity == "none":
             return np.zeros(self.n)
         if self.gravity == "motor":
@@ -200,7 +279,22 @@ class CartesianImpedance(_Friction):
         return self.model.G_drive(phi, self.p)
 
     def law(self, th, thd, x_d, tau_f=0.0):
-        """u (n,) [N·m] = −Jᵀ[K_x (f(θ) − x_d) + D_x J θ̇] + ḡ(θ) + τ̂_f."""
+        """The law u = −Jᵀ[K_x (f(θ) − x_d) + D_x J θ̇] + ḡ(θ) + τ̂_f.
+
+        Parameters
+        ----------
+        th, thd : numpy.ndarray
+            (n,) motor positions [rad] and rates [rad/s].
+        x_d : array_like
+            (3,) desired fingertip position [m].
+        tau_f : float or numpy.ndarray
+            Friction compensation τ̂_f [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            u (n,) [N·m].
+        """
         x = self.model.fk_drive(th, self.p, self.frame)[:3, 3]
         J = self.model.jacobian_drive(th, self.p, self.frame)[:3]
         F = self.K_x * (x - np.asarray(x_d, dtype=float)) + self.D_x * (J @ thd)

@@ -64,14 +64,27 @@ import math
 import numpy as np
 
 from generated import seed000_finger as _finger
-from runtime.sim.api import Measurement, Reference, check_gain
+from runtime.sim.api import Controller, Measurement, Reference, check_gain
 from runtime.sim.sensors import VelocityEstimator
 
 _ACCEL = ("observer", "filter", "model")
 
 
 def predicted_sync_ratio(alpha: float, beta: float) -> float:
-    """Mode analysis: sync error of TTC / sync error of SYNC = 1 + 2αβ/(1 + β) (o_1 = o_2)."""
+    """Mode analysis: sync error of TTC / sync error of SYNC = 1 + 2αβ/(1 + β) (o_1 = o_2).
+
+    Parameters
+    ----------
+    alpha : float
+        Synchronization gain α [-].
+    beta : float
+        Target gain β [-].
+
+    Returns
+    -------
+    float
+        The predicted ratio [-].
+    """
     return 1.0 + 2.0 * alpha * beta / (1.0 + beta)
 
 
@@ -99,7 +112,7 @@ class _DriveController:
         return a
 
 
-class SyncFinger(_DriveController):
+class SyncFinger(_DriveController, Controller):
     """Synchronized cross-coupled control with SRNF (seed 000), motor torque output.
 
     τ = M̂ ü + Ĉ u̇ + Ĝ + K_p r + K_d ṙ + U_ms tanh(γ Δθ), u = θ^d + β (Δθ + α ε) (module docstring).
@@ -108,23 +121,37 @@ class SyncFinger(_DriveController):
     is non-increasing and Δθ, ε → 0. Preconditions: reference in drive space (θ^d, θ̇^d, θ̈^d),
     measurement q, qd in drive space [rad, rad/s]; called once per control period.
 
-    Parameters (keyword-only)
-    -------------------------
-    alpha : synchronization gain α_i > 0 [-], scalar or (2,) (motor1, motor2).
-    beta : target gain β_i > 0 [-], scalar or (3,).
-    lam : λ_i > 0 [1/s], scalar or (3,).
-    K_p : > 0 [N·m·s/rad] on r (r is a velocity), scalar or (3,).
-    K_d : > 0 [N·m·s²/rad] on ṙ, scalar or (3,).
-    U_ms : SRNF amplitude ≥ 0 [N·m] (estimated max static friction + δ), scalar or (3,).
-    gamma : SRNF shape γ_i > 0 [1/rad], scalar or (3,).
-    o : coupling coefficients (o_1, o_2) > 0 [-].
-    period : control period [s] (for the acceleration filter).
-    delay_steps : computation delay d ≥ 0 in control periods (the command computed at t_k acts
-        from t_(k+d)); the disturbance observer needs it.
-    accel : "observer", "filter" or "model" (module docstring).
-    accel_cutoff_hz : > 0, cutoff of the acceleration / disturbance filter [Hz].
-    p : parameter vector of the controller's model (model.PARAM_NAMES), default P0.
-    model : the generated package (default generated.seed000_finger).
+    Parameters
+    ----------
+    alpha : float or array_like
+        Synchronization gain α_i > 0 [-], scalar or (2,) (motor1, motor2).
+    beta : float or array_like
+        Target gain β_i > 0 [-], scalar or (3,).
+    lam : float or array_like
+        λ_i > 0 [1/s], scalar or (3,).
+    K_p : float or array_like
+        > 0 [N·m·s/rad] on r (r is a velocity), scalar or (3,).
+    K_d : float or array_like
+        > 0 [N·m·s²/rad] on ṙ, scalar or (3,).
+    U_ms : float or array_like
+        SRNF amplitude ≥ 0 [N·m] (estimated max static friction + δ), scalar or (3,).
+    gamma : float or array_like
+        SRNF shape γ_i > 0 [1/rad], scalar or (3,).
+    o : tuple of float
+        Coupling coefficients (o_1, o_2) > 0 [-].
+    period : float
+        Control period [s] (acceleration filter).
+    delay_steps : int
+        Computation delay d ≥ 0 in control periods (the command computed at t_k acts from
+        t_(k+d)); the disturbance observer needs it.
+    accel : str
+        "observer", "filter" or "model" (module docstring).
+    accel_cutoff_hz : float
+        Cutoff of the acceleration / disturbance filter > 0 [Hz].
+    p : array_like or None
+        Parameter vector of the controller's model (model.PARAM_NAMES), default P0.
+    model : module or None
+        The generated package (default generated.seed000_finger).
     """
 
     def __init__(self, *, alpha=0.7, beta=1.0, lam=40.0, K_p=0.02, K_d=5e-5, U_ms=0.0, gamma=500.0,
@@ -167,7 +194,18 @@ class SyncFinger(_DriveController):
 
     # -- signals ------------------------------------------------------------------------------
     def sync_error(self, dtheta) -> float:
-        """ε_1 = o_1 Δθ_1 − o_2 Δθ_2 [rad] (dtheta: (3,) or (..., 3) desired − actual)."""
+        """Synchronization error ε_1 = o_1 Δθ_1 − o_2 Δθ_2.
+
+        Parameters
+        ----------
+        dtheta : array_like
+            (3,) or (..., 3) desired − actual motor positions [rad].
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ε [rad].
+        """
         d = np.asarray(dtheta)
         return self.o[0] * d[..., 0] - self.o[1] * d[..., 1]
 
@@ -180,7 +218,20 @@ class SyncFinger(_DriveController):
         return q, qd, e, ed, eu, eud
 
     def lyapunov(self, y: Measurement, ref: Reference) -> float:
-        """V = ½ ė_uᵀ (M̂ + K_d) ė_u + ½ e_uᵀ K_p Λ e_u [J] (module docstring, fix 2)."""
+        """Lyapunov function V = ½ ė_uᵀ (M̂ + K_d) ė_u + ½ e_uᵀ K_p Λ e_u (module docstring, fix 2).
+
+        Parameters
+        ----------
+        y : Measurement
+            Motor positions and rates (3,).
+        ref : Reference
+            Drive-space reference.
+
+        Returns
+        -------
+        float
+            V [J].
+        """
         q, _, _, _, eu, eud = self._errors(y, ref)
         M = np.asarray(self.model.M_drive(q, self.p))
         return 0.5 * eud @ (M + np.diag(self.K_d)) @ eud + 0.5 * eu @ (self.K_p * self.lam * eu)
@@ -193,7 +244,22 @@ class SyncFinger(_DriveController):
         self._qd_prev = qd.copy()
 
     def update(self, t: float, y: Measurement, ref: Reference) -> np.ndarray:
-        """Motor torques (3,) [N·m] for the measurement y and the drive-space reference ref."""
+        """Return the motor torques for the measurement and the drive-space reference.
+
+        Parameters
+        ----------
+        t : float
+            Control instant [s].
+        y : Measurement
+            q, qd (3,) motor positions [rad] and rates [rad/s].
+        ref : Reference
+            θ^d, θ̇^d, θ̈^d (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            τ (3,) [N·m].
+        """
         q, qd, e, ed, eu, eud = self._errors(y, ref)
         qdd_d = self._vec(ref.acc, 3, "ref.acc")
         m = self.model
@@ -226,35 +292,70 @@ class SyncFinger(_DriveController):
 
 
 class TTC(SyncFinger):
-    """Independent computed-torque trajectory tracking per motor (seed 000 baseline "TTC"):
+    """Independent computed-torque trajectory tracking per motor (seed 000 baseline "TTC").
+
     :class:`SyncFinger` with α = 0 (no synchronization feedback), same β, λ, K_p, K_d, SRNF.
 
-    Parameters are those of :class:`SyncFinger` without ``alpha`` and ``o``.
+    Parameters
+    ----------
+    beta : float or array_like
+        Target gain β_i > 0 [-].
+    lam : float or array_like
+        λ_i > 0 [1/s].
+    K_p : float or array_like
+        > 0 [N·m·s/rad] on r.
+    K_d : float or array_like
+        > 0 [N·m·s²/rad] on ṙ.
+    U_ms : float or array_like
+        SRNF amplitude ≥ 0 [N·m].
+    gamma : float or array_like
+        SRNF shape γ_i > 0 [1/rad].
+    period : float
+        Control period [s].
+    delay_steps : int
+        Computation delay in control periods.
+    accel : str
+        "observer", "filter" or "model".
+    accel_cutoff_hz : float
+        Filter cutoff [Hz].
+    p : array_like or None
+        Model parameters (default P0).
+    model : module or None
+        The generated package (default seed000_finger).
     """
 
-    def __init__(self, **kw):
-        for bad in ("alpha", "o"):
-            if bad in kw:
-                raise TypeError(f"TTC: unexpected keyword {bad!r} (TTC is SyncFinger with alpha = 0)")
-        super().__init__(alpha=0.0, **kw)
+    def __init__(self, *, beta=1.0, lam=40.0, K_p=0.02, K_d=5e-5, U_ms=0.0, gamma=500.0, period=1e-3,
+                 delay_steps=1, accel="observer", accel_cutoff_hz=50.0, p=None, model=None):
+        super().__init__(alpha=0.0, beta=beta, lam=lam, K_p=K_p, K_d=K_d, U_ms=U_ms, gamma=gamma,
+                         period=period, delay_steps=delay_steps, accel=accel,
+                         accel_cutoff_hz=accel_cutoff_hz, p=p, model=model)
 
     def _alpha(self, alpha):
         return np.zeros(2)
 
 
-class PDFC(_DriveController):
-    """Decentralized PD with friction compensation per drive (seed 000 baseline "PDFC"),
-    motor torque output, no model:
+class PDFC(_DriveController, Controller):
+    """Decentralized PD with friction compensation per drive (seed 000 baseline "PDFC").
 
-        τ_i = K_p,i Δθ_i + K_d,i Δθ̇_i + F̂_c,i tanh(θ̇_i^d / v_s)
-
+    Motor torque output, no model: τ_i = K_p,i Δθ_i + K_d,i Δθ̇_i + F̂_c,i tanh(θ̇_i^d / v_s)
     (Coulomb feed-forward in the direction of the desired motion; no gravity compensation).
 
-    Parameters (keyword-only)
-    -------------------------
-    K_p : > 0 [N·m/rad], scalar or (3,).   K_d : > 0 [N·m·s/rad], scalar or (3,).
-    F_c : ≥ 0 estimated Coulomb friction [N·m], scalar or (3,).   v_s : > 0 [rad/s].
-    period : control period [s] (kept for a uniform interface).
+    Parameters
+    ----------
+    K_p : float or array_like
+        > 0 [N·m/rad], scalar or (3,).
+    K_d : float or array_like
+        > 0 [N·m·s/rad], scalar or (3,).
+    F_c : float or array_like
+        Estimated Coulomb friction ≥ 0 [N·m], scalar or (3,).
+    v_s : float
+        Smoothing velocity > 0 [rad/s].
+    period : float
+        Control period [s] (kept for a uniform interface).
+    p : array_like or None
+        Model parameters (unused by the law).
+    model : module or None
+        The generated package (default seed000_finger).
     """
 
     def __init__(self, *, K_p=0.5, K_d=0.01, F_c=0.0, v_s=0.01, period=1e-3, p=None, model=None):
@@ -269,7 +370,22 @@ class PDFC(_DriveController):
         self.last = {}
 
     def update(self, t: float, y: Measurement, ref: Reference) -> np.ndarray:
-        """Motor torques (3,) [N·m]."""
+        """Return the motor torques of the PD law.
+
+        Parameters
+        ----------
+        t : float
+            Control instant [s].
+        y : Measurement
+            q, qd (3,) motor positions [rad] and rates [rad/s].
+        ref : Reference
+            θ^d, θ̇^d (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            τ (3,) [N·m].
+        """
         e = self._vec(ref.pos, 3, "ref.pos") - self._vec(y.q, 3, "y.q")
         ed = self._vec(ref.vel, 3, "ref.vel") - self._vec(y.qd, 3, "y.qd")
         tau = self.K_p * e + self.K_d * ed + self.F_c * np.tanh(self._vec(ref.vel, 3, "ref.vel") / self.v_s)

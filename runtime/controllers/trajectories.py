@@ -26,13 +26,19 @@ def rest_to_rest(t, T: float, start, goal):
 
     Parameters
     ----------
-    t : float, time since the start of the move [s].
-    T : duration [s], > 0.
-    start, goal : (n,) end positions.
+    t : float
+        Time since the start of the move [s].
+    T : float
+        Duration [s], > 0.
+    start : array_like
+        (n,) start position.
+    goal : array_like
+        (n,) goal position.
 
     Returns
     -------
-    pos, vel, acc : (n,) each; vel peaks at 1.875 (goal − start)/T at t = T/2.
+    tuple of numpy.ndarray
+        (pos, vel, acc), (n,) each; vel peaks at 1.875 (goal − start)/T at t = T/2.
     """
     if not T > 0:
         raise ValueError(f"rest_to_rest: duration T={T!r} must be > 0")
@@ -50,11 +56,16 @@ def rest_to_rest(t, T: float, start, goal):
 class Waypoints:
     """Piecewise rest-to-rest motion through ``points`` with per-leg durations and dwell times.
 
+    Calling it at t [s] returns (pos, vel, acc), each (n,).
+
     Parameters
     ----------
-    points : (k + 1, n) positions; the motion starts at points[0] at t = 0.
-    durations : (k,) leg durations [s].
-    dwell : (k + 1,) rest before each leg (the last entry: rest after the final leg) [s].
+    points : array_like
+        (k + 1, n) positions; the motion starts at points[0] at t = 0.
+    durations : array_like
+        (k,) leg durations [s].
+    dwell : array_like
+        (k + 1,) rest before each leg (the last entry: rest after the final leg) [s].
     """
 
     def __init__(self, points, durations, dwell):
@@ -87,6 +98,24 @@ def finger_joint_path(yaw_deg: float = 10.0, pitch_deg: float = 50.0, yaw_speed_
     (0, 0) → (yaw_deg, pitch_deg) → (0, 0). The "speeds" are read as average speeds, so each
     leg takes yaw/yaw_speed = pitch/pitch_speed (0.5 s for the paper's numbers); when they
     differ the slower one sets the leg time. The middle joint is held at ``middle`` rad.
+
+    Parameters
+    ----------
+    yaw_deg, pitch_deg : float
+        Amplitudes [deg].
+    yaw_speed_dps, pitch_speed_dps : float
+        Average speeds [deg/s].
+    middle : float
+        Middle-joint position [rad].
+    dwell : float
+        Rest before each leg [s].
+    hold : float
+        Rest at the top [s].
+
+    Returns
+    -------
+    Waypoints
+        The path.
     """
     T = max(yaw_deg / yaw_speed_dps, pitch_deg / pitch_speed_dps)
     top = [np.radians(yaw_deg), np.radians(pitch_deg), middle]
@@ -97,7 +126,15 @@ def finger_joint_path(yaw_deg: float = 10.0, pitch_deg: float = 50.0, yaw_speed_
 class DriveReference:
     """A joint-space path mapped into drive (motor) space: θ = A q (A = model.ACTUATION).
 
-    Calling it returns the :class:`Reference` in drive space; ``path(t)`` gives the joint one.
+    Calling it returns the :class:`~runtime.sim.api.Reference` in drive space; ``path(t)``
+    gives the joint one.
+
+    Parameters
+    ----------
+    path : Waypoints
+        Joint-space path.
+    actuation : array_like
+        A (n, n), drive = A @ joint.
     """
 
     def __init__(self, path: Waypoints, actuation):
@@ -110,20 +147,76 @@ class DriveReference:
         return Reference(self.A @ q, self.A @ qd, self.A @ qdd)
 
 
-def finger_reference(actuation, **kw) -> DriveReference:
-    """The seed 000 experiment reference in drive space (see :func:`finger_joint_path`)."""
-    return DriveReference(finger_joint_path(**kw), actuation)
+def finger_reference(actuation, *, yaw_deg: float = 10.0, pitch_deg: float = 50.0,
+                     yaw_speed_dps: float = 20.0, pitch_speed_dps: float = 100.0, middle: float = 0.0,
+                     dwell: float = 0.25, hold: float = 0.5) -> DriveReference:
+    """The seed 000 experiment reference in drive space (see :func:`finger_joint_path`).
+
+    Parameters
+    ----------
+    actuation : array_like
+        A = model.ACTUATION.
+    yaw_deg, pitch_deg : float
+        Amplitudes [deg].
+    yaw_speed_dps, pitch_speed_dps : float
+        Average speeds [deg/s].
+    middle : float
+        Middle-joint position [rad].
+    dwell : float
+        Rest before each leg [s].
+    hold : float
+        Rest at the top [s].
+
+    Returns
+    -------
+    DriveReference
+        t -> Reference in drive space.
+    """
+    return DriveReference(finger_joint_path(yaw_deg, pitch_deg, yaw_speed_dps, pitch_speed_dps, middle,
+                                            dwell, hold), actuation)
 
 
 def exponential_approach(t: float, x0, xf) -> Reference:
-    """Seed 003: x^d = x(0) + (x(f) − x(0))(1 − e^(−t)); (m,) arrays [m, m/s, m/s²]."""
+    """Seed 003 reference x^d = x(0) + (x(f) − x(0))(1 − e^(−t)).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x0 : array_like
+        (m,) start [m].
+    xf : array_like
+        (m,) goal [m].
+
+    Returns
+    -------
+    Reference
+        pos, vel, acc (m,) [m, m/s, m/s²].
+    """
     x0, xf = np.asarray(x0, dtype=float), np.asarray(xf, dtype=float)
     d, e = xf - x0, np.exp(-t)
     return Reference(x0 + d * (1 - e), d * e, -d * e)
 
 
 def circle(t: float, center, radius: float, omega: float = 1.0) -> Reference:
-    """Seed 003: x^d = center + radius (cos ωt, sin ωt) [m]."""
+    """Seed 003 reference x^d = center + radius (cos ωt, sin ωt).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    center : array_like
+        (2,) center [m].
+    radius : float
+        Radius [m].
+    omega : float
+        Angular rate ω [rad/s].
+
+    Returns
+    -------
+    Reference
+        pos, vel, acc (2,) [m, m/s, m/s²].
+    """
     c = np.asarray(center, dtype=float)
     cs, sn = np.cos(omega * t), np.sin(omega * t)
     return Reference(c + radius * np.array([cs, sn]), radius * omega * np.array([-sn, cs]),

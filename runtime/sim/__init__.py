@@ -3,16 +3,16 @@
 Imports only NumPy, SciPy and ``generated``.
 """
 
-from .api import Controller, Measurement, Reference, check_gain
+from .api import Controller, Measurement, Plant, Reference, check_gain
 from .contact import Contact
 from .friction import Friction
 from .log import Log
 from .plants import MultiRigidPlant, RigidPlant
 from .sensors import Encoder, ForceSensor, Sensors, VelocityEstimator
-from .simulator import SimulationDiverged, Simulator
+from .simulator import MultiSimulator, SimulationDiverged, Simulator
 from .tendon import JointPositionLoop, TendonPlant
 from .transmissions import ElasticPlant
 
 __all__ = ["Contact", "Controller", "ElasticPlant", "Encoder", "ForceSensor", "Friction",
-           "JointPositionLoop", "Log", "Measurement", "MultiRigidPlant", "Reference", "RigidPlant",
+           "JointPositionLoop", "Log", "Measurement", "MultiRigidPlant", "MultiSimulator", "Plant", "Reference", "RigidPlant",
            "Sensors", "SimulationDiverged", "Simulator", "TendonPlant", "VelocityEstimator", "check_gain"]

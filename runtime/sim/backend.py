@@ -17,17 +17,30 @@ BACKENDS = ("auto", "c", "numpy")
 
 
 def _compiler_not_found(model):
-    """The CompilerNotFound class of the ``_c_support`` module beside ``model``'s package."""
+    """The CompilerNotFound class of the ``_c_support`` module inside ``model``'s package."""
+    package = model.__name__.removesuffix(".c_backend")
     try:
-        return importlib.import_module(model.__name__.rpartition(".")[0] + "._c_support").CompilerNotFound
+        return importlib.import_module(package + "._c_support").CompilerNotFound
     except (ImportError, AttributeError):
         return ()
 
 
 def select_backend(model, backend: str = "auto"):
-    """The module whose functions a plant evaluates: ``model`` itself ('numpy') or
-    ``model.c_backend`` ('c'; 'auto' falls back to ``model`` when no C compiler exists or the
-    package has no C backend). Returns (module, name) with name 'c' or 'numpy'."""
+    """Choose the module whose functions a plant evaluates.
+
+    Parameters
+    ----------
+    model : module
+        A generated package (or its c_backend).
+    backend : str
+        'numpy' (``model`` itself), 'c' (``model.c_backend``) or 'auto' (C when it loads, else
+        NumPy when no C compiler exists or the package has no C backend).
+
+    Returns
+    -------
+    tuple
+        (module, name) with name 'c' or 'numpy'.
+    """
     if backend not in BACKENDS:
         raise ValueError(f"backend={backend!r}: expected one of {list(BACKENDS)}")
     if backend == "numpy" or getattr(model, "__name__", "").endswith(".c_backend"):
@@ -44,8 +57,20 @@ def select_backend(model, backend: str = "auto"):
 
 
 def kernels(model, space: str):
-    """The generated functions of ``model`` (a package or its c_backend) in coordinate
-    ``space``, as a dict."""
+    """Collect the generated functions of a model in one coordinate space.
+
+    Parameters
+    ----------
+    model : module
+        A generated package or its c_backend.
+    space : str
+        'joint', 'reduced' or 'drive'.
+
+    Returns
+    -------
+    dict
+        M, tau, G, fk, jacobian, fd (forward_dynamics_nofriction or None), n and names.
+    """
     if space not in _SUFFIX:
         raise ValueError(f"space={space!r}: expected one of {sorted(_SUFFIX)}")
     s = _SUFFIX[space]
@@ -77,11 +102,29 @@ def _checked_fd(fd, M_fn, tau_fn, n, p):
 
 
 def raw_kernel(mod, kernel, public, probe_inputs, shape):
-    """The C backend's unchecked single-state entry of ``kernel`` (``LIBRARY.single``:
-    ``f(*inputs, out)`` on contiguous float64 arrays of exactly the kernel's sizes, no argument
-    checks, no allocation), or None when ``mod`` is not a C backend or the entry does not give
-    the public function's result at ``probe_inputs``. Callers guarantee dtype, size and
-    contiguity of every argument."""
+    """Return the C backend's unchecked single-state entry of a kernel, if it is safe to use.
+
+    ``LIBRARY.single``: ``f(*inputs, out)`` on contiguous float64 arrays of exactly the kernel's
+    sizes, no argument checks, no allocation. Callers guarantee dtype, size and contiguity.
+
+    Parameters
+    ----------
+    mod : module
+        The backend module.
+    kernel : str
+        Kernel name.
+    public : callable
+        The public function of the same kernel.
+    probe_inputs : tuple of numpy.ndarray
+        Inputs at which the raw entry must equal ``public``.
+    shape : tuple of int
+        Output shape.
+
+    Returns
+    -------
+    callable or None
+        The raw entry, or None when ``mod`` is not a C backend or the entry disagrees.
+    """
     lib = getattr(mod, "LIBRARY", None)
     if lib is None or not hasattr(lib, "single"):
         return None
@@ -95,13 +138,29 @@ def raw_kernel(mod, kernel, public, probe_inputs, shape):
     return raw if ref.shape == out.shape and np.array_equal(out, ref) else None
 
 
-def bind_kernels(plant, model, space: str, p, backend: str) -> dict:
-    """Set the attributes every plant shares (model, space, p, backend, n, names, _M, _tau, _G,
-    _fk, _J) and return the kernel table of ``space``."""
-    plant.model, plant.space = model, space
-    plant.p = np.array(model.P0 if p is None else p, dtype=float)
-    mod, plant.backend = select_backend(model, backend)
+def bind_kernels(model, space: str, p, backend: str) -> dict:
+    """Select the backend and collect what every plant shares.
+
+    Parameters
+    ----------
+    model : module
+        A generated package.
+    space : str
+        'joint', 'reduced' or 'drive'.
+    p : array_like or None
+        Parameter vector (model.PARAM_NAMES), None for model.P0.
+    backend : str
+        'auto', 'c' or 'numpy' (:func:`select_backend`).
+
+    Returns
+    -------
+    dict
+        The kernel table of :func:`kernels` (M, tau, G, fk, jacobian, fd, n, names) plus
+        ``p`` (NP,) and ``backend`` (the name of the backend used); the plant sets its own
+        attributes from it.
+    """
+    mod, name = select_backend(model, backend)
     k = kernels(mod, space)
-    plant.n, plant.names = k["n"], list(k["names"])
-    plant._M, plant._tau, plant._G, plant._fk, plant._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+    k["p"] = np.array(model.P0 if p is None else p, dtype=float)
+    k["backend"], k["module"] = name, mod
     return k

@@ -28,12 +28,20 @@ class Contact:
 
     Parameters
     ----------
-    point : (3,) a point on the surface, base frame [m].
-    normal : (3,) outward normal (normalized here).
-    stiffness : k [N/m], > 0.  damping : d [N·s/m], ≥ 0.
-    mu : Coulomb friction coefficient, ≥ 0.
-    tangential_stiffness, tangential_damping : k_t [N/m], d_t [N·s/m] of the stick spring
-        (default: k and d).
+    point : array_like
+        (3,) a point on the surface, base frame [m].
+    normal : array_like
+        (3,) outward normal (normalized here).
+    stiffness : float
+        Normal stiffness k [N/m], > 0.
+    damping : float
+        Normal damping d [N·s/m], ≥ 0.
+    mu : float
+        Coulomb friction coefficient, ≥ 0.
+    tangential_stiffness : float or None
+        k_t [N/m] of the stick spring (default k).
+    tangential_damping : float or None
+        d_t [N·s/m] of the stick spring (default d).
     """
 
     def __init__(self, *, point, normal, stiffness, damping=0.0, mu=0.5,
@@ -47,18 +55,26 @@ class Contact:
             if not np.isfinite(v) or (v <= 0 if pos else v < 0):
                 raise ValueError(f"contact {name}={v!r}: must be {'> 0' if pos else '>= 0'}")
         self.k, self.d, self.mu = float(stiffness), float(damping), float(mu)
-        self.kt = float(stiffness if tangential_stiffness is None else tangential_stiffness)
-        self.dt = float(damping if tangential_damping is None else tangential_damping)
+        self.k_t = float(stiffness if tangential_stiffness is None else tangential_stiffness)
+        self.d_t = float(damping if tangential_damping is None else tangential_damping)
         self.P_t = np.eye(3) - np.outer(self.n, self.n)
         self.reset()
 
     def reset(self) -> None:
+        """Forget the stick anchor (out of contact, not sliding)."""
         self.anchor = None  # (3,) stick point on the surface while in contact
         self.sliding = False
 
     def turn(self, R, center) -> None:
-        """Move the surface with its object: rotate point, normal and stick anchor by R (3×3)
-        about ``center`` (3,) [m], base frame (an object turning in the grasp)."""
+        """Move the surface with its object: rotate point, normal and stick anchor.
+
+        Parameters
+        ----------
+        R : array_like
+            (3, 3) rotation, base frame.
+        center : array_like
+            (3,) center of the rotation [m], base frame.
+        """
         R, center = np.asarray(R, dtype=float), np.asarray(center, dtype=float)
         self.point = center + R @ (self.point - center)
         self.n = R @ self.n
@@ -67,14 +83,30 @@ class Contact:
             self.anchor = center + R @ (self.anchor - center)
 
     def force(self, p, pd) -> np.ndarray:
-        """Force of the environment on the fingertip, (3,) [N], base axes."""
+        """Return the force of the environment on the fingertip.
+
+        F = f_n n + f_t with f_n = max(0, k δ − d ṗ·n) for the depth δ = (point − p)·n > 0, and the
+        stick spring f_t = −k_t P_t (p − anchor) − d_t P_t ṗ limited to μ f_n.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            (3,) fingertip position [m], base frame.
+        pd : numpy.ndarray
+            (3,) fingertip velocity [m/s].
+
+        Returns
+        -------
+        numpy.ndarray
+            F (3,) [N], base axes (zero out of contact).
+        """
         delta = (self.point - p) @ self.n
         if delta <= 0:
             return np.zeros(3)
         fn = max(0.0, self.k * delta - self.d * (pd @ self.n))
         vt = self.P_t @ pd
         a = p if self.anchor is None else self.anchor
-        ft = -self.kt * (self.P_t @ (p - a)) - self.dt * vt
+        ft = -self.k_t * (self.P_t @ (p - a)) - self.d_t * vt
         lim = self.mu * fn
         nt = np.linalg.norm(ft)
         if nt > lim:
@@ -82,15 +114,33 @@ class Contact:
         return fn * self.n + ft
 
     def stiffness_matrices(self, p):
-        """(K, D) 3×3 [N/m, N·s/m] of the contact law at p (zero out of contact): the
-        linearization the semi-implicit integrator treats implicitly."""
+        """Return the linearization the semi-implicit integrator treats implicitly.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            (3,) fingertip position [m].
+
+        Returns
+        -------
+        tuple or None
+            (K, D) 3×3 [N/m, N·s/m] of the contact law at p, None out of contact.
+        """
         if (self.point - p) @ self.n <= 0:
             return None
         nn = np.outer(self.n, self.n)
-        return self.k * nn + self.kt * self.P_t, self.d * nn + self.dt * self.P_t
+        return self.k * nn + self.k_t * self.P_t, self.d * nn + self.d_t * self.P_t
 
     def end_step(self, p, pd) -> None:
-        """Update the stick anchor after a physics step at fingertip position p."""
+        """Update the stick anchor after a physics step.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            (3,) fingertip position [m] after the step.
+        pd : numpy.ndarray
+            (3,) fingertip velocity [m/s] after the step.
+        """
         delta = (self.point - p) @ self.n
         if delta <= 0:
             self.anchor, self.sliding = None, False
@@ -99,10 +149,10 @@ class Contact:
             self.anchor = p - (p - self.point) @ self.n * self.n  # projection onto the surface
             return
         fn = max(0.0, self.k * delta - self.d * (pd @ self.n))
-        spring = -self.kt * (self.P_t @ (p - self.anchor))
+        spring = -self.k_t * (self.P_t @ (p - self.anchor))
         lim = self.mu * fn
         ns = np.linalg.norm(spring)
         self.sliding = ns > lim
         if self.sliding:  # drag the anchor so the spring carries exactly μ F_n
             pt = p - (p - self.point) @ self.n * self.n
-            self.anchor = pt + spring * (lim / ns) / self.kt
+            self.anchor = pt + spring * (lim / ns) / self.k_t

@@ -35,12 +35,17 @@ class Friction:
 
     Parameters
     ----------
-    maps : (m, n) array. Row e maps the plant velocity v (n,) to element velocity v_e.
-    params : (m, 3) array [viscous N·m·s/rad, Coulomb N·m, static N·m] (static < Coulomb is
-        raised to Coulomb).
-    names : m element names (for logs and messages).
-    v_stick : velocity below which an element at a step start may stick [rad/s].
-    smooth : None (exact sticking) or eps [rad/s] for coulomb·tanh(v/eps), no sticking.
+    maps : array_like
+        (m, n); row e maps the plant velocity v (n,) to element velocity v_e.
+    params : array_like
+        (m, 3) [viscous N·m·s/rad, Coulomb N·m, static N·m] (static < Coulomb is raised to
+        Coulomb).
+    names : list of str or None
+        m element names (logs and messages).
+    v_stick : float
+        Velocity below which an element at a step start may stick [rad/s].
+    smooth : float or None
+        None (exact sticking) or eps [rad/s] for coulomb·tanh(v/eps), no sticking.
     """
 
     def __init__(self, maps, params, names=None, v_stick: float = 1e-9, smooth: float | None = None):
@@ -70,9 +75,17 @@ class Friction:
 
     @property
     def m(self) -> int:
+        """Number of friction elements.
+
+        Returns
+        -------
+        int
+            m, the rows of the velocity map.
+        """
         return self.A.shape[0]
 
     def reset(self) -> None:
+        """Unstick every element (no direction, no holding force)."""
         self.stuck = np.zeros(self.m, dtype=bool)
         self.direction = np.zeros(self.m)
         self.hold = np.zeros(self.m)  # holding force of stuck elements at the last step start
@@ -101,9 +114,21 @@ class Friction:
             self._Dv, self._c = (self.A.T * dv) @ self.A, self.A.T @ cv
 
     def start(self, v) -> bool:
-        """Step start, first check: when no element is a stick candidate (|v_e| > v_stick for
-        all) every element slides in the direction of its velocity; this sets that up and
-        returns False. Returns True when some element may stick: call :meth:`begin_step`."""
+        """Check at the step start whether some element may stick.
+
+        When no element is a stick candidate (|v_e| > v_stick for all) every element slides in the
+        direction of its velocity; this sets that up and returns False.
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            (n,) plant velocity.
+
+        Returns
+        -------
+        bool
+            True when some element may stick: call :meth:`begin_step`.
+        """
         if self.smooth is not None or self.m == 0:
             return True
         cols = self.identity_cols
@@ -118,9 +143,22 @@ class Friction:
 
     # -- per step ---------------------------------------------------------------------------
     def begin_step(self, v, M, rhs):
-        """Decide stick/slip for this step. v (n,) velocity, M (n, n) mass (or a callable
-        returning it, called only when a solve needs it), rhs (n,) all forces except friction
-        [N·m]. Returns v̇ at this state (n,) for reuse by the integrator's first stage."""
+        """Decide stick/slip for this step (module doc, step 1).
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            (n,) plant velocity.
+        M : numpy.ndarray or callable
+            (n, n) mass, or a callable returning it (called only when a solve needs it).
+        rhs : numpy.ndarray
+            (n,) all forces except friction [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            v̇ (n,) at this state, for reuse by the integrator's first stage.
+        """
         if callable(M):
             M = _Lazy(M)
         a = self._decide(v, M, rhs)
@@ -164,7 +202,18 @@ class Friction:
         return self.A.T @ fe
 
     def force(self, v) -> np.ndarray:
-        """Generalized friction force of the sliding elements (n,), left-hand side [N·m]."""
+        """Return the generalized friction force of the sliding elements (left-hand side).
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            (n,) plant velocity.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n,) Aᵀ f of the sliding elements [N·m].
+        """
         if self.m == 0:
             return np.zeros_like(v)
         if self.smooth is not None:
@@ -200,15 +249,39 @@ class Friction:
         return sol[:n], f
 
     def accel(self, M, rhs) -> np.ndarray:
-        """v̇ from M v̇ = rhs − Aₛᵀ f with the stuck elements held (aₑᵀ v̇ = 0).
-        rhs includes the sliding friction already (rhs = τ − h − force(v))."""
+        """Return v̇ from M v̇ = rhs − Aₛᵀ f with the stuck elements held (aₑᵀ v̇ = 0).
+
+        Parameters
+        ----------
+        M : numpy.ndarray
+            (n, n) mass matrix.
+        rhs : numpy.ndarray
+            (n,) forces including the sliding friction already (rhs = τ − h − force(v)).
+
+        Returns
+        -------
+        numpy.ndarray
+            v̇ (n,).
+        """
         if not self.any_stuck:
             return np.linalg.solve(M, rhs)
         return self._held(M, rhs, self.stuck)[0]
 
     def end_step(self, v, M) -> np.ndarray:
-        """Stop sliding elements whose velocity reached zero or reversed; returns the new v.
-        M: (n, n) mass or a callable returning it (only needed for non-unit maps)."""
+        """Stop sliding elements whose velocity reached zero or reversed (module doc, step 3).
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            (n,) velocity after the step.
+        M : numpy.ndarray or callable or None
+            (n, n) mass or a callable returning it (only needed for non-unit maps).
+
+        Returns
+        -------
+        numpy.ndarray
+            The new v (n,).
+        """
         if self.smooth is not None or self.m == 0:
             return v
         cols = self.identity_cols
@@ -249,13 +322,28 @@ def _solve(K, b):
 
 
 def elements_for(model, space: str, p, which=("joint", "motor")):
-    """Friction elements of a generated model in coordinate ``space`` ('joint', 'reduced',
-    'drive'): rows of the velocity maps and [viscous, Coulomb, static] (nonzero ones only).
+    """Friction elements of a generated model in a coordinate space (nonzero ones only).
 
     Joint friction (friction_params, per joint of the full chain) acts on q̇_joint = T v with
     T = I (joint), REDUCTION_MAP (reduced), REDUCTION_MAP·ACTUATION⁻¹ (drive); motor friction
     (motor_friction_params, per drive coordinate) on θ̇ = S v with S = ACTUATION (reduced),
     I (drive).
+
+    Parameters
+    ----------
+    model : module
+        A generated package.
+    space : str
+        'joint', 'reduced' or 'drive'.
+    p : array_like
+        Parameter vector (model.PARAM_NAMES).
+    which : tuple of str
+        Kinds to include: 'joint', 'motor'.
+
+    Returns
+    -------
+    tuple
+        (maps (m, n), params (m, 3) [viscous, Coulomb, static], names (m,)).
     """
     rows, params, names = [], [], []
     R = getattr(model, "REDUCTION_MAP", None)

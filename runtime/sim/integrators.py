@@ -17,6 +17,24 @@ from __future__ import annotations
 
 
 def rk4(plant, x, v, u, h):
+    """Classical Runge–Kutta 4 step on (ẋ, v̇) = (v, accel(x, v, u)).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant (:class:`~runtime.sim.api.Plant`).
+    x, v : numpy.ndarray
+        State (n_x,) at the step start.
+    u : numpy.ndarray
+        Command (nu,), held over the step.
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (x, v) after the step (v after ``plant.end_step``).
+    """
     plant.begin_step(x, v, u)
     a1 = plant.accel(x, v, u)
     x2, v2 = x + 0.5 * h * v, v + 0.5 * h * a1
@@ -31,6 +49,24 @@ def rk4(plant, x, v, u, h):
 
 
 def semi_implicit(plant, x, v, u, h):
+    """Linearly implicit Euler step: v⁺ = v + h v̇ (implicit in the stiff springs), x⁺ = x + h v⁺.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant (:class:`~runtime.sim.api.Plant`).
+    x, v : numpy.ndarray
+        State (n_x,) at the step start.
+    u : numpy.ndarray
+        Command (nu,), held over the step.
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (x, v) after the step (v after ``plant.end_step``).
+    """
     plant.begin_step(x, v, u)
     v = v + h * plant.implicit_accel(x, v, u, h)
     x = x + h * v

@@ -30,12 +30,32 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from .backend import _checked_fd, bind_kernels, raw_kernel, select_backend
+from .api import Plant
 from .contact import Contact
 from .friction import Friction, elements_for
 
 def make_friction(model, space, p, friction, n):
-    """friction='model' (the generated tables), None/False (off), a Friction, or a dict
-    {'maps': (m, n), 'params': (m, 3)}."""
+    """Build the friction elements of a plant.
+
+    Parameters
+    ----------
+    model : module
+        A generated package.
+    space : str
+        'joint', 'reduced' or 'drive'.
+    p : numpy.ndarray
+        Parameter vector (model.PARAM_NAMES).
+    friction : str or Friction or dict or None
+        'model' (the generated tables), None/False (off), a Friction, or a dict
+        {'maps': (m, n), 'params': (m, 3), 'names', 'smooth'}.
+    n : int
+        Number of plant coordinates.
+
+    Returns
+    -------
+    Friction or None
+        The elements, None without friction.
+    """
     if friction is None or friction is False:
         return None
     if isinstance(friction, Friction):
@@ -55,7 +75,24 @@ def make_friction(model, space, p, friction, n):
 
 
 def command_limits(model, space, saturate, n):
-    """The (n,) command limits of ``saturate`` (see :class:`RigidPlant`), or None when it is False."""
+    """Return the command limits of ``saturate`` (see :class:`RigidPlant`).
+
+    Parameters
+    ----------
+    model : module
+        A generated package.
+    space : str
+        'joint', 'reduced' or 'drive'.
+    saturate : bool or array_like
+        True (the package's TAU_MAX of ``space``), False or an (n,) array of limits ≥ 0.
+    n : int
+        Number of plant coordinates.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        (n,) limits [N·m or N], None when ``saturate`` is False.
+    """
     if saturate is None or (isinstance(saturate, (bool, np.bool_)) and not saturate):
         return None
     if isinstance(saturate, (bool, np.bool_)):
@@ -71,36 +108,50 @@ def command_limits(model, space, saturate, n):
     return u_max
 
 
-class RigidPlant:
+class RigidPlant(Plant):
     """One rigid robot: M v̇ + C v + G + friction = u + Jᵀ F_contact + tau_ext.
 
     Parameters
     ----------
-    model : a generated package (``from generated import seed000_finger``).
-    space : 'joint' (all NQ joints, couplings ignored), 'reduced' (independent joints, coupled
+    model : module
+        A generated package (``from generated import seed000_finger``).
+    space : str
+        'joint' (all NQ joints, couplings ignored), 'reduced' (independent joints, coupled
         ones follow REDUCTION_MAP) or 'drive' (motor coordinates θ = ACTUATION q_ind; the
         command is then motor torque and τ_joint = ACTUATIONᵀ τ_motor; seed 000).
-    p : parameter vector (model.PARAM_NAMES), default model.P0.
-    friction : 'model' (friction_params / motor_friction_params mapped into ``space``), None,
-        or see :func:`make_friction`.
-    gravity : False drops G (h = tau(x, v, 0) − G(x)).
-    contact : a :class:`Contact` at frame ``frame``, or None.
-    tau_ext : (n,) constant generalized load added to the command [N·m].
-    q0, qd0 : initial state (n,) in ``space``.
-    backend : 'auto' | 'c' | 'numpy', see :func:`select_backend` (``self.backend`` says which
-        one is used).
-    saturate : False (default: the command acts as given), True (clip each command entry to
-        ±TAU_MAX of ``space``: the package's TAU_MAX, TAU_MAX_REDUCED or TAU_MAX_DRIVE, from the
-        URDF ``<limit effort>`` or the spec's ``limits``; inf where none is given) or an (n,)
-        array of limits [N·m or N]. Only the command u is clipped (not tau_ext, friction or
-        contact forces); ``self.u_max`` holds the limits (None when off). Position and velocity
-        limits (Q_MIN, Q_MAX, QD_MAX) are not enforced: the joints move past them freely.
+    p : array_like or None
+        Parameter vector (model.PARAM_NAMES), default model.P0.
+    friction : str or Friction or dict or None
+        'model' (friction_params / motor_friction_params mapped into ``space``), None, or see
+        :func:`make_friction`.
+    gravity : bool
+        False drops G (h = tau(x, v, 0) − G(x)).
+    contact : Contact or None
+        A :class:`~runtime.sim.contact.Contact` at frame ``frame``.
+    frame : str
+        Generated frame name of the contact point.
+    tau_ext : array_like or None
+        (n,) constant generalized load added to the command [N·m].
+    q0, qd0 : array_like or None
+        Initial state (n,) in ``space`` (default zeros).
+    backend : str
+        'auto' | 'c' | 'numpy', see :func:`~runtime.sim.backend.select_backend` (``self.backend``
+        says which one is used).
+    saturate : bool or array_like
+        False (default: the command acts as given), True (clip each command entry to ±TAU_MAX
+        of ``space``: TAU_MAX, TAU_MAX_REDUCED or TAU_MAX_DRIVE, from the URDF ``<limit
+        effort>`` or the spec's ``limits``; inf where none is given) or an (n,) array of limits
+        [N·m or N]. Only u is clipped (not tau_ext, friction or contact forces); ``self.u_max``
+        holds the limits (None when off). Position and velocity limits are not enforced.
     """
 
     def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
                  contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None,
                  backend="auto", saturate=False):
-        k = bind_kernels(self, model, space, p, backend)
+        k = bind_kernels(model, space, p, backend)
+        self.model, self.space, self.p, self.backend = model, space, k["p"], k["backend"]
+        self.n, self.names = k["n"], list(k["names"])
+        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
         self.u_max = command_limits(model, space, saturate, self.n)
         self._fd = _checked_fd(k["fd"], self._M, self._tau, self.n, self.p)
         self.gravity, self.frame, self.contact = bool(gravity), frame, contact
@@ -138,7 +189,20 @@ class RigidPlant:
         return J.T @ F, F, pos, J
 
     def applied(self, x, v, u):
-        """Generalized applied force u + tau_ext + Jᵀ F (n,) [N·m], no friction, no C v + G."""
+        """Return the generalized applied force u + tau_ext + Jᵀ F (no friction, no C v + G).
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State (n,).
+        u : numpy.ndarray
+            Command (n,) [N·m] (clipped to ±u_max when saturating).
+
+        Returns
+        -------
+        numpy.ndarray
+            (n,) [N·m].
+        """
         if self.u_max is not None:
             u = np.clip(u, -self.u_max, self.u_max)
         a = u + self.tau_ext if self._has_ext else np.asarray(u, dtype=float)
@@ -147,9 +211,18 @@ class RigidPlant:
         return a
 
     def begin_step(self, x, v, u) -> None:
-        """Decide friction stick/slip at the step start. Only when an element may stick are M,
-        C v + G and the applied forces evaluated here (the held v̇ is kept for the first
-        stage); otherwise every stage is one forward-dynamics call."""
+        """Decide friction stick/slip at the step start (held over the step).
+
+        Only when an element may stick are M, C v + G and the applied forces evaluated here (the
+        held v̇ is kept for the first stage); otherwise every stage is one forward-dynamics call.
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State (n,) at the step start.
+        u : numpy.ndarray
+            Held command (n,).
+        """
         fr = self.friction
         if fr is not None and fr.start(v):
             rhs = self.applied(x, v, u) - self._bias(x, v)
@@ -178,8 +251,25 @@ class RigidPlant:
         return np.linalg.solve(self._M(x, self.p), a - self._bias(x, v))
 
     def implicit_accel(self, x, v, u, h):
-        """v̇ of one linearly implicit Euler step: (M + h D + h² K) v̇ = rhs − friction − h K v,
-        with K, D the contact stiffness and damping mapped to coordinates (Jᵀ K J, Jᵀ D J)."""
+        """Return v̇ of one linearly implicit Euler step.
+
+        (M + h D + h² K) v̇ = rhs − friction − h K v, with K, D the contact stiffness and damping
+        mapped to coordinates (Jᵀ K J, Jᵀ D J).
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State (n,) at the step start.
+        u : numpy.ndarray
+            Held command (n,).
+        h : float
+            Physics step [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            v̇ (n,).
+        """
         if not self._at_start(x, v):
             self.begin_step(x, v, u)
         KD = None
@@ -225,7 +315,7 @@ class RigidPlant:
         return s
 
 
-class MultiRigidPlant:
+class MultiRigidPlant(Plant):
     """k robots of one model, each with its own parameters and base position (seed 003).
 
     Positions are stacked robot by robot (x = [q_1, …, q_k], n = k·NQ); the command is (k·NQ,)
@@ -238,9 +328,20 @@ class MultiRigidPlant:
 
     Parameters
     ----------
-    model : generated package; P : (k, NP) parameters; bases : (k, 3) base positions [m].
-    friction : None or 'model' (each robot's friction_params, exact sticking).
-    backend : 'auto' | 'c' | 'numpy', see :func:`select_backend`.
+    model : module
+        A generated package.
+    P : array_like
+        (k, NP) parameters, one row per robot.
+    bases : array_like or None
+        (k, 3) base positions [m] (default zeros).
+    q0, qd0 : array_like or None
+        (k, NQ) initial state (default zeros).
+    friction : str or None
+        None or 'model' (each robot's friction_params, exact sticking).
+    frame : str
+        Generated frame whose world position is output 'x'.
+    backend : str
+        'auto' | 'c' | 'numpy', see :func:`~runtime.sim.backend.select_backend`.
     """
 
     SINGLE_CALLS_UP_TO = 8  # C backend: per-robot calls up to this many robots, batched beyond

@@ -16,7 +16,7 @@ Dynamics:
     actuator:  J_a θ̈ + b_a θ̇ + τ_t + f_path = τ_a
 
 with dry friction on the tendon path (Coulomb = static = f_t, exact sticking) on θ̇. τ_a comes
-from :class:`JointPositionLoop` (the inner loop, its own rate) or directly from the command
+from :class:`JointPositionLoop` (the inner loop, its own period) or directly from the command
 (``inner_loop=None``).
 """
 
@@ -30,29 +30,53 @@ from .transmissions import _TwoMass
 
 
 class JointPositionLoop:
-    """Cascaded joint position loop of the Shadow hand (seed 004, Sec. V-A), at ``rate`` Hz:
+    """Cascaded joint position loop of the Shadow hand (seed 004, Sec. V-A), every ``period``.
 
-        e_q = dz(q_d − q̂, dz_pos);  ω_d = kp_pos e_q + ki_pos ∫ e_q
-        e_ω = dz(ω_d − ω̂, dz_vel);  τ_a = sat(kp_vel e_ω + ki_vel ∫ e_ω + kd_vel ė_ω, ±τ_max)
+        e_q = dz(q_d − q̂, dz_pos);  ω_d = K_p_pos e_q + K_i_pos ∫ e_q
+        e_ω = dz(ω_d − ω̂, dz_vel);  τ_a = sat(K_p_vel e_ω + K_i_vel ∫ e_ω + K_d_vel ė_ω, ±τ_max)
 
     q̂ = quantize(q, resolution) (joint sensor, 0.2° default), ω̂ its difference per loop
     period. Integrators freeze while the output saturates (conditional anti-windup) and inside
     a dead band. τ_max (n,) [N·m] is set by the outer controller (command [q_d, τ_max]).
-    Gains: kp_pos [1/s], ki_pos [1/s²], kp_vel [N·m·s/rad], ki_vel [N·m/rad], kd_vel [N·m·s²/rad].
-    The defaults (kp_pos 30, kp_vel 2e-3, ki_vel 1, dz_pos 5 mrad) make a stable sampled loop with
-    the TendonPlant defaults (actuator damping 1e-2): the velocity is measured on the joint but the
-    torque acts across the tendon, so larger kp_vel or less actuator damping excite the tendon
-    resonance (~50 Hz); tests/test_sim_tendon_loop.py checks the spectral radius.
+    The defaults (K_p_pos 30, K_p_vel 2e-3, K_i_vel 1, dz_pos 5 mrad) make a stable sampled loop
+    with the TendonPlant defaults (actuator damping 1e-2): the velocity is measured on the joint
+    but the torque acts across the tendon, so larger K_p_vel or less actuator damping excite the
+    tendon resonance (~50 Hz); tests/test_sim_tendon_loop.py checks the spectral radius.
+
+    Parameters
+    ----------
+    n : int
+        Number of joints.
+    period : float
+        Loop period [s] (1 kHz default).
+    K_p_pos : float or array_like
+        Position gain [1/s], > 0.
+    K_i_pos : float or array_like
+        Position integral gain [1/s²], ≥ 0.
+    K_p_vel : float or array_like
+        Velocity gain [N·m·s/rad], > 0.
+    K_i_vel : float or array_like
+        Velocity integral gain [N·m/rad], ≥ 0.
+    K_d_vel : float or array_like
+        Velocity derivative gain [N·m·s²/rad], ≥ 0.
+    dz_pos : float or array_like
+        Position dead band [rad], ≥ 0.
+    dz_vel : float or array_like
+        Velocity dead band [rad/s], ≥ 0.
+    tau_max : float or array_like
+        Initial torque saturation [N·m], ≥ 0.
+    resolution : float
+        Joint sensor resolution [rad].
     """
 
-    def __init__(self, n, *, rate=1000.0, kp_pos=30.0, ki_pos=0.0, kp_vel=2e-3, ki_vel=1.0,
-                 kd_vel=0.0, dz_pos=0.005, dz_vel=0.0, tau_max=0.1, resolution=np.deg2rad(0.2)):
+    def __init__(self, n, *, period=1e-3, K_p_pos=30.0, K_i_pos=0.0, K_p_vel=2e-3, K_i_vel=1.0,
+                 K_d_vel=0.0, dz_pos=0.005, dz_vel=0.0, tau_max=0.1, resolution=np.deg2rad(0.2)):
         self.n = n
-        self.rate = float(check_gain("rate", rate))
-        self.kp_pos, self.kp_vel = check_gain("kp_pos", kp_pos, shape=(n,)), check_gain("kp_vel", kp_vel, shape=(n,))
-        self.ki_pos = check_gain("ki_pos", ki_pos, positive=False, shape=(n,))
-        self.ki_vel = check_gain("ki_vel", ki_vel, positive=False, shape=(n,))
-        self.kd_vel = check_gain("kd_vel", kd_vel, positive=False, shape=(n,))
+        self.period = float(check_gain("period", period))
+        self.K_p_pos, self.K_p_vel = check_gain("K_p_pos", K_p_pos, shape=(n,)), check_gain("K_p_vel", K_p_vel, shape=(n,))
+        self.K_i_pos = check_gain("K_i_pos", K_i_pos, positive=False, shape=(n,))
+        self.K_i_vel = check_gain("K_i_vel", K_i_vel, positive=False, shape=(n,))
+        self.K_d_vel = check_gain("K_d_vel", K_d_vel, positive=False, shape=(n,))
         self.dz_pos = check_gain("dz_pos", dz_pos, positive=False, shape=(n,))
         self.dz_vel = check_gain("dz_vel", dz_vel, positive=False, shape=(n,))
         self.tau_max0 = check_gain("tau_max", tau_max, positive=False, shape=(n,))
@@ -60,6 +84,7 @@ class JointPositionLoop:
         self.reset()
 
     def reset(self) -> None:
+        """Clear the integrators and the previous sample; τ_max back to its initial value."""
         self.tau_max = self.tau_max0.copy()
         self.iq, self.iw = np.zeros(self.n), np.zeros(self.n)
         self.q_prev, self.ew_prev = None, np.zeros(self.n)
@@ -67,14 +92,28 @@ class JointPositionLoop:
         self.next_t = 0.0
 
     def update(self, q, q_d):
-        T = 1.0 / self.rate
+        """Run one loop period.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            (n,) true joint positions [rad] (quantized here).
+        q_d : numpy.ndarray
+            (n,) joint set-points [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            τ_a (n,) actuator torques [N·m], saturated at ±τ_max.
+        """
+        T = self.period
         qm = quantize(q, self.resolution)
         w = np.zeros(self.n) if self.q_prev is None else (qm - self.q_prev) / T
         self.q_prev = qm
         eq = _dz(q_d - qm, self.dz_pos)
-        wd = self.kp_pos * eq + self.ki_pos * self.iq
+        wd = self.K_p_pos * eq + self.K_i_pos * self.iq
         ew = _dz(wd - w, self.dz_vel)
-        raw = self.kp_vel * ew + self.ki_vel * self.iw + self.kd_vel * (ew - self.ew_prev) / T
+        raw = self.K_p_vel * ew + self.K_i_vel * self.iw + self.K_d_vel * (ew - self.ew_prev) / T
         self.ew_prev = ew
         tau = np.clip(raw, -self.tau_max, self.tau_max)
         free = tau == raw
@@ -93,13 +132,34 @@ class TendonPlant(_TwoMass):
 
     Parameters
     ----------
-    model : generated package with tendon_params (reduced coordinates when coupled).
-    inner_loop : a JointPositionLoop (command = q_d (n,) or [q_d, τ_max] (2n,)), or None
-        (command = actuator torque τ_a (n,)).
-    actuator_inertia J_a [kg·m²], actuator_damping b_a [N·m·s/rad], pretension_stiffness k_p
-        [N·m/rad]: not in the paper; chosen small against the link (docs in module). The
-        damping 1e-2 (back-EMF and gear losses) damps the tendon resonance the loop would excite.
-    backend : 'auto' | 'c' | 'numpy' kernels (plants.select_backend).
+    model : module
+        Generated package with tendon_params (reduced coordinates when coupled).
+    p : array_like or None
+        Parameter vector (model.PARAM_NAMES), default model.P0.
+    inner_loop : JointPositionLoop or None
+        The joint loop (command q_d (n,) or [q_d, τ_max] (2n,)); None: command = actuator
+        torque τ_a (n,).
+    friction : str or Friction or None
+        'model' (joint friction and the tendon-path friction f_t), a Friction, or None.
+    gravity : bool
+        False drops G.
+    clamp_link : bool
+        Hold the link fixed (test rig).
+    contact : Contact or None
+        A :class:`~runtime.sim.contact.Contact` at ``frame``.
+    frame : str
+        Generated frame of the contact point.
+    q0, theta0 : array_like or None
+        (n,) initial joint and actuator positions [rad] (θ0 default q0).
+    actuator_inertia : float
+        J_a [kg·m²], > 0 (not in the paper; small against the link).
+    actuator_damping : float
+        b_a [N·m·s/rad], ≥ 0; 1e-2 (back-EMF and gear losses) damps the tendon resonance the
+        loop would excite.
+    pretension_stiffness : float
+        Net stiffness of the pretension springs [N·m/rad], ≥ 0.
+    backend : str
+        'auto' | 'c' | 'numpy' kernels (:func:`~runtime.sim.backend.select_backend`).
     """
 
     def __init__(self, model, *, p=None, inner_loop: JointPositionLoop | None = None, friction="model",
@@ -122,8 +182,13 @@ class TendonPlant(_TwoMass):
         self.friction = self._make_friction(friction, np.eye(n), path, [f"tendon:{s}" for s in self.names])
         self.loop = inner_loop
         self.nu = 2 * n if inner_loop is not None else n
-        self.nu_accepted = (n, 2 * n) if inner_loop is not None else (n,)
         self.reset()
+
+    @property
+    def nu_accepted(self) -> tuple:
+        """Command sizes accepted: (n,) actuator torques, or with the inner loop q_d (n,) and
+        [q_d, τ_max] (2n,)."""
+        return (self.n, 2 * self.n) if self.loop is not None else (self.n,)
 
     def reset(self) -> None:
         super().reset()
@@ -136,26 +201,59 @@ class TendonPlant(_TwoMass):
         return np.concatenate([self.q0, self.loop.tau_max0])
 
     def full_command(self, cmd):
-        """q_d (n,) → [q_d, current τ_max] (2n,) when the inner loop is on."""
+        """Map q_d (n,) to [q_d, current τ_max] (2n,) when the inner loop is on.
+
+        Parameters
+        ----------
+        cmd : numpy.ndarray
+            (n,) or (2n,) command.
+
+        Returns
+        -------
+        numpy.ndarray
+            The applied command, flat.
+        """
         cmd = np.asarray(cmd, dtype=float).reshape(-1)
         if self.loop is not None and cmd.size == self.n:
             return np.concatenate([cmd, self.loop.tau_max])
         return cmd
 
     def tendon_torque(self, x):
+        """Return the tendon torque τ_t(δ) = k dz(δ, b/2) + k_p δ, δ = θ − q.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Positions (2n,) [q, θ] [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            τ_t (n,) [N·m].
+        """
         n = self.n
         d = x[n:] - x[:n]
         return self.k * _dz(d, self.b / 2) + self.kp * d
 
     def on_physics_step(self, t, x, v, u) -> None:
-        """Run the inner loop when its sample time is reached (called before each step)."""
+        """Run the inner loop when its sample time is reached (called before each step).
+
+        Parameters
+        ----------
+        t : float
+            Start time of the physics step [s].
+        x, v : numpy.ndarray
+            State (2n,) [q, θ] at t.
+        u : numpy.ndarray
+            Held command [q_d, τ_max] (2n,) or q_d (n,).
+        """
         if self.loop is None or t + 1e-12 < self.loop.next_t:
             return
         u = np.asarray(u, dtype=float)
         if u.size == 2 * self.n:
             self.loop.tau_max = np.maximum(u[self.n:], 0.0)
         self.loop.update(x[: self.n], u[: self.n])
-        self.loop.next_t += 1.0 / self.loop.rate
+        self.loop.next_t += self.loop.period
 
     def _coupling(self, x, v, u):
         tt = self.tendon_torque(x)
@@ -191,4 +289,18 @@ class TendonPlant(_TwoMass):
 
 
 def kernels_n(model, space):
+    """Number of coordinates of a model in a space.
+
+    Parameters
+    ----------
+    model : module
+        A generated package.
+    space : str
+        'reduced' or 'joint'.
+
+    Returns
+    -------
+    int
+        NQ_REDUCED or NQ.
+    """
     return model.NQ_REDUCED if space == "reduced" else model.NQ

@@ -10,18 +10,23 @@ from __future__ import annotations
 import numpy as np
 
 from .backend import bind_kernels, kernels
+from .api import Plant
 from .contact import Contact
 from .friction import Friction, elements_for
 
 
-class _TwoMass:
+class _TwoMass(Plant):
     """Shared machinery: subclasses define _coupling(x, v, u) -> (link force, motor force)
     and _stiff() -> (K, D) (2n, 2n) or None."""
 
     contact: Contact | None = None
 
     def _setup(self, model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend="auto"):
-        bind_kernels(self, model, space, p, backend)
+        k = bind_kernels(model, space, p, backend)
+        self.model, self.space, self.p, self.backend = model, space, k["p"], k["backend"]
+        self.n, self.names = k["n"], list(k["names"])
+        self._M, self._tau, self._G, self._fk, self._J = k["M"], k["tau"], k["G"], k["fk"], k["jacobian"]
+        self._kern = k["module"]
         self.gravity, self.clamp_link, self.contact, self.frame = bool(gravity), bool(clamp_link), contact, frame
         n = self.n
         self.q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).reshape(n)
@@ -57,6 +62,24 @@ class _TwoMass:
         X = self._fk(q, self.p, self.frame)
         J = self._J(q, self.p, self.frame)[:3]
         return X[:3, 3], J
+
+    def contact_state(self, x, v):
+        """Return the contact frame's position and the environment's force on it.
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State (2n,) [q, θ] and its rates.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (pos, F): position of ``frame`` (3,) [m] and force of the environment on it (3,) [N],
+            base axes (needs a contact).
+        """
+        n = self.n
+        pos, J = self._contact(x[:n], v[:n])
+        return pos, self.contact.force(pos, J @ v[:n])
 
     def _contact_force(self, x, v):
         """Force of the environment on the fingertip F (3,) [N], base axes (needs a contact)."""
@@ -144,17 +167,38 @@ class _TwoMass:
 
 
 class ElasticPlant(_TwoMass):
-    """Series-elastic joints (seed 001), spring in motor space:
+    """Series-elastic joints (seed 001), spring in motor space.
 
         link:   M(q) q̈ + C q̇ + G + f_joint = Aᵀ τ_s + Jᵀ F_contact
         motor:  J_m θ̈ + B_m θ̇ + τ_s + f_motor = u          (u: motor torque command)
         spring: τ_s = K (θ − A q)
 
-    A = ACTUATION (differential base; identity without one), K, J_m, B_m per drive coordinate
-    from elastic_params(p) (columns stiffness, motor_inertia, motor_damping). The joint-torque
+    The law is the generated ``elastic_state_derivative_nofriction`` (modelgen's elastic
+    family); the plant adds its own exact-sticking friction (f_joint through tau_link, f_motor
+    through τ_m) and the contact force (tau_link). A = ACTUATION (differential base; identity
+    without one); K, J_m, B_m per drive coordinate from elastic_params(p). The joint-torque
     sensor reads τ_s per drive coordinate ('tau_sensor', N·m) and Aᵀ τ_s ('tau_joint').
-    ``clamp_link=True`` holds the link fixed (test rig). Motor friction: motor_friction_params.
-    ``backend``: 'auto' | 'c' | 'numpy' kernels (plants.select_backend).
+
+    Parameters
+    ----------
+    model : module
+        Generated package with elastic_params and elastic_state_derivative_nofriction.
+    p : array_like or None
+        Parameter vector (model.PARAM_NAMES), default model.P0.
+    friction : str or Friction or None
+        'model' (joint friction_params and motor_friction_params), a Friction, or None.
+    gravity : bool
+        False drops G.
+    clamp_link : bool
+        Hold the link fixed (test rig).
+    contact : Contact or None
+        A :class:`~runtime.sim.contact.Contact` at ``frame``.
+    frame : str
+        Generated frame of the contact point.
+    q0, theta0 : array_like or None
+        (n,) initial link and motor positions [rad] (θ0 default A q0).
+    backend : str
+        'auto' | 'c' | 'numpy' kernels (:func:`~runtime.sim.backend.select_backend`).
     """
 
     def __init__(self, model, *, p=None, friction="model", gravity=True, clamp_link=False,
@@ -164,6 +208,9 @@ class ElasticPlant(_TwoMass):
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
         self.A = np.asarray(getattr(model, "ACTUATION", np.eye(kernels(model, space)["n"])), dtype=float)
         self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend)
+        self._esd = getattr(self._kern, "elastic_state_derivative_nofriction", None)
+        if self._esd is None:
+            raise ValueError(f"model {model.NAME} has no elastic_state_derivative_nofriction (regenerate it with modelgen build)")
         E = np.asarray(model.elastic_params(self.p))
         self.K, self.Jm, self.Bm = E[:, 0].copy(), E[:, 1].copy(), E[:, 2].copy()
         n = self.n
@@ -184,12 +231,78 @@ class ElasticPlant(_TwoMass):
         self.reset()
 
     def spring_torque(self, x):
+        """Return the spring torque τ_s = K (θ − A q) the joint-torque sensor reads.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Positions (2n,) [q, θ] [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            τ_s (n,) [N·m], one per drive coordinate.
+        """
         n = self.n
         return self.K * (x[n:] - self.A @ x[:n])
 
-    def _coupling(self, x, v, u):
-        ts = self.spring_torque(x)
-        return self.A.T @ ts, np.asarray(u, dtype=float) - self.Bm * v[self.n:] - ts
+    def _link_load(self, x, v):
+        """Link-side load the generated law takes as tau_link (n,) [N·m]: Jᵀ F_contact, plus G
+        when gravity is off (cancelling the kernel's G)."""
+        n = self.n
+        q, qd = x[:n], v[:n]
+        load = np.zeros(n)
+        if not self.gravity:
+            load = load + self._G(q, self.p)
+        if self.contact is not None:
+            pos, J = self._contact(q, qd)
+            load = load + J.T @ self.contact.force(pos, J @ qd)
+        return load
+
+    def _law(self, x, v, tau_m, tau_link):
+        """[q̈, θ̈] (2n,) of the generated friction-free two-mass law
+        ``elastic_state_derivative_nofriction`` (seed 001)."""
+        n = self.n
+        return np.asarray(self._esd(np.concatenate([x, v]), tau_m, tau_link, self.p))[2 * n:]
+
+    def _mass_rhs(self, x, v, u):
+        """Block mass diag(M(q), J_m) (2n, 2n) and the friction-free right-hand side
+        r = diag(M, J_m) [q̈, θ̈] of the generated law (friction.py and the implicit step need
+        the mass and the force separately)."""
+        n = self.n
+        Mf = np.zeros((2 * n, 2 * n))
+        Mf[:n, :n] = self._M(x[:n], self.p)
+        Mf[n:, n:] = np.diag(self.Jm)
+        return Mf, Mf @ self._law(x, v, np.asarray(u, dtype=float), self._link_load(x, v))
+
+    def accel(self, x, v, u):
+        """Return v̇ = [q̈, θ̈] (2n,): one call of the generated law while no friction element is
+        stuck (sliding friction enters as tau_link and τ_m), else the held-friction solve.
+
+        Parameters
+        ----------
+        x, v : numpy.ndarray
+            State (2n,) [q, θ] and its rates.
+        u : numpy.ndarray
+            Motor torque command (n,) [N·m].
+
+        Returns
+        -------
+        numpy.ndarray
+            v̇ (2n,) [rad/s²].
+        """
+        s = self._start
+        if s is not None and s[0] is x and s[1] is v:
+            return s[4]
+        fr, n = self.friction, self.n
+        if fr is not None and fr.any_stuck:
+            Mf, r = self._mass_rhs(x, v, u)
+            return self._clamp(self._solve(Mf, r, v))
+        tau_m, tau_link = np.asarray(u, dtype=float), self._link_load(x, v)
+        if fr is not None:
+            f = fr.force(v)
+            tau_link, tau_m = tau_link - f[:n], tau_m - f[n:]
+        return self._clamp(self._law(x, v, tau_m, tau_link))
 
     def _stiff(self, x):
         return self._KD

@@ -1,6 +1,6 @@
 """Experiment ``max-torque-force`` (seed 004): max-torque fingertip force control vs the classical
 position-based force loop, the 1-D study of Proposition 4.1, and a two-finger rotation
-(:mod:`modelgen.experiments.two_finger_rotation`).
+(:mod:`experiments.two_finger_rotation`).
 
 Plant: runtime.sim.tendon.TendonPlant on generated.seed004_tendon_finger with g = 0 (as the
 paper), tendon backlash 0.02 rad, tendon stiffness 3 N·m/rad, tendon-path dry friction 4e-3 N·m,
@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modelgen.experiments.report import pyplot, save_figure
+from experiments.report import pyplot, save_figure
 
 NAME = "max-torque-force"
 
@@ -40,9 +40,9 @@ TS, DT = 0.01, 1e-3
 Q0 = np.array([0.0, 0.5, 0.5])
 N_DIR = np.array([1.0, 0.0, -0.3]) / np.linalg.norm([1.0, 0.0, -0.3])
 OBJECTS = {"soft_400": 400.0, "rigid": 10e3, "stiff_27k": 27e3}
-MT = dict(k_f=4.0, k_p=0.2, k_i=20.0, min_offset=0.02)
-POS = dict(k_p=2e-4, k_i=2e-3)
-LOOP = dict(kp_pos=30.0, kp_vel=2e-3, ki_vel=1.0, dz_pos=0.005)
+MT = dict(K_f=4.0, K_p=0.2, K_i=20.0, min_offset=0.02)
+POS = dict(K_p=2e-4, K_i=2e-3)
+LOOP = dict(K_p_pos=30.0, K_p_vel=2e-3, K_i_vel=1.0, dz_pos=0.005)
 PLANT = dict(actuator_damping=1e-2)
 INTEGRATOR = "semi_implicit"
 T_RUN = 6.5
@@ -57,7 +57,18 @@ def _model():
 
 
 def force_setpoint(t: float) -> float:
-    """F_d(t) [N]: step 1.02, square 1.8/1.02, sinusoid 1.06–1.85 at 0.5 Hz."""
+    """Desired force F_d(t): step 1.02, square 1.8/1.02, sinusoid 1.06–1.85 at 0.5 Hz.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+
+    Returns
+    -------
+    float
+        F_d [N].
+    """
     if t < 1.5:
         return F_STEP
     if t < 3.5:
@@ -74,14 +85,37 @@ def _controller(method, m, p, **over):
     from runtime.controllers.max_torque_force import MaxTorqueForce
     from runtime.controllers.position_force import PositionForce
     if method == "MAX_TORQUE":
-        return MaxTorqueForce(model=m, p=p, dt=TS, tau_limit=0.3, **{**MT, **over})
-    return PositionForce(model=m, p=p, dt=TS, tau_limit=0.3, **{**POS, **over})
+        return MaxTorqueForce(model=m, p=p, period=TS, tau_limit=0.3, **{**MT, **over})
+    return PositionForce(model=m, p=p, period=TS, tau_limit=0.3, **{**POS, **over})
 
 
 def force_run(method, stiffness, duration=T_RUN, *, dt=DT, integrator=INTEGRATOR, loop=None, plant=None, **over):
-    """One run against an object of ``stiffness`` [N/m]; returns t, F (true, along n), F_d, log.
-    ``dt``/``integrator``: physics step and scheme (convergence study); ``loop``/``plant``: inner-loop
-    gains and TendonPlant actuator parameters (default LOOP, PLANT)."""
+    """One force-control run against an object of the given stiffness.
+
+    Parameters
+    ----------
+    method : str
+        'MAX_TORQUE' or 'POSITION'.
+    stiffness : float
+        Object stiffness [N/m].
+    duration : float
+        Simulated time [s].
+    dt : float
+        Physics step [s] (convergence study).
+    integrator : str
+        'semi_implicit' or 'rk4'.
+    loop : dict or None
+        JointPositionLoop gains (default LOOP).
+    plant : dict or None
+        TendonPlant actuator parameters (default PLANT).
+    **over
+        Controller gains overriding MT / POS.
+
+    Returns
+    -------
+    tuple
+        (t, F (true, along the normal) [N], F_d [N], log).
+    """
     from runtime.sim.api import Reference
     from runtime.sim.contact import Contact
     from runtime.sim.simulator import Simulator
@@ -100,12 +134,32 @@ def force_run(method, stiffness, duration=T_RUN, *, dt=DT, integrator=INTEGRATOR
     return log.t, F, np.array([force_setpoint(t) for t in log.t]), log
 
 
-OLD_LOOP, OLD_PLANT = dict(kp_pos=30.0, ki_pos=200.0, kp_vel=0.02, ki_vel=0.0, dz_pos=0.005), dict(actuator_damping=1e-3)
+OLD_LOOP, OLD_PLANT = dict(K_p_pos=30.0, K_i_pos=200.0, K_p_vel=0.02, K_i_vel=0.0, dz_pos=0.005), dict(actuator_damping=1e-3)
 
 
 def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
-    """Free (no contact, g = 0) joint-loop step of ``step`` rad on every joint at τ_max = 0.3 N·m;
-    returns (final offset (3,), peak-to-peak over the last 0.3 s (3,), max |offset| (3,)) [rad]."""
+    """Free (no contact, g = 0) joint-loop step on every joint at τ_max = 0.3 N·m.
+
+    Parameters
+    ----------
+    integrator : str
+        'semi_implicit' or 'rk4'.
+    dt : float
+        Physics step [s].
+    loop : dict or None
+        JointPositionLoop gains (default LOOP).
+    plant : dict or None
+        TendonPlant actuator parameters (default PLANT).
+    step : float
+        Step size [rad].
+    duration : float
+        Simulated time [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (final offset (3,), peak-to-peak over the last 0.3 s (3,), max |offset| (3,)) [rad].
+    """
     from runtime.sim.simulator import Simulator
     from runtime.sim.tendon import JointPositionLoop, TendonPlant
     m, p = _model()
@@ -124,8 +178,16 @@ def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
 
 
 def convergence() -> list:
-    """Step-size check: the free inner-loop step (old and current gains) under the experiment's
-    scheme/step and RK4 at 0.1 ms, and the max-torque 1.02 N step on 10 kN/m and 27 kN/m at DT and DT/2."""
+    """Step-size check of the simulation.
+
+    The free inner-loop step (old and current gains) under the experiment's scheme and step and
+    RK4 at 0.1 ms, and the max-torque 1.02 N step on 10 kN/m and 27 kN/m at DT and DT/2.
+
+    Returns
+    -------
+    list of dict
+        One row per case.
+    """
     rows = []
     for label, loop, plant in (("old gains", OLD_LOOP, OLD_PLANT), ("current gains", LOOP, PLANT)):
         for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):
@@ -148,6 +210,22 @@ def _ss_err(t, F, Fd) -> float:
 
 
 def metrics(t, F, Fd) -> dict:
+    """Force-tracking metrics of one run.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        (K,) times [s].
+    F : numpy.ndarray
+        (K,) measured force [N].
+    Fd : numpy.ndarray
+        (K,) desired force [N].
+
+    Returns
+    -------
+    dict
+        ss_err_N, overshoot_N, rise_s, max_drop_N, sine_rms_N.
+    """
     hold = (t > 1.0) & (t < 1.5)
     step = t < 1.5
     reach = np.nonzero(F[step] >= 0.9 * F_STEP)[0]
@@ -162,12 +240,31 @@ def metrics(t, F, Fd) -> dict:
 
 def alpha_study(alphas=(0.3, 0.7, 1.0, 1.3, 1.7, 1.95, 2.0, 2.2, 2.5, 3.0), A=0.3, F_d=1.5, F_0=0.5,
                 steps=20000, tol=1e-3):
-    """Prop. 4.1 on the 1-D one-sided finger: F_c = F_a − F_fr, |F_fr| ≤ A (stuck while
-    |F_a − F_c| ≤ A, else F_c = F_a ∓ A), F_a ≥ 0; integral loop F_a ← max(0, F_a + α (F_d − F_c)).
+    """Prop. 4.1 on the 1-D one-sided finger, over the integral step α.
 
-    With friction the error shrinks by (α − 1) per stick–slip cycle but a cycle lasts
-    ~2A/(α ε) steps, so convergence slows as ε → 0: ``converged`` = |F_c − F_d| < tol [N] over
-    the last 1000 of ``steps`` samples."""
+    F_c = F_a − F_fr, |F_fr| ≤ A (stuck while |F_a − F_c| ≤ A, else F_c = F_a ∓ A), F_a ≥ 0;
+    integral loop F_a ← max(0, F_a + α (F_d − F_c)).
+
+    Parameters
+    ----------
+    alphas : tuple of float
+        Integral steps α [-].
+    A : float
+        Dry friction [N].
+    F_d : float
+        Desired force [N].
+    F_0 : float
+        Initial force [N].
+    steps : int
+        Iterations.
+    tol : float
+        Convergence tolerance [N].
+
+    Returns
+    -------
+    list of dict
+        One row per α and friction level (converged, overshoot, bound, final error).
+    """
     rows = []
     for friction in (False, True):
         a = A if friction else 0.0
@@ -195,7 +292,26 @@ def _dry(Fa, Fc, A):
 
 
 def non_dominant(A=0.3, F_d=0.15, F_0=0.25, alpha=0.5, steps=300):
-    """F_d < A approached from above (F_d < F_0 < A): F_c never leaves F_0 for any F_a ≥ 0."""
+    """F_d < A approached from above (F_d < F_0 < A): F_c never leaves F_0 for any F_a ≥ 0.
+
+    Parameters
+    ----------
+    A : float
+        Dry friction [N].
+    F_d : float
+        Desired force [N].
+    F_0 : float
+        Initial force [N].
+    alpha : float
+        Integral step [-].
+    steps : int
+        Iterations.
+
+    Returns
+    -------
+    dict
+        The final F_c, F_a [N] and whether F_d was reached.
+    """
     Fc, Fa = F_0, F_0
     for _ in range(steps):
         Fa = max(0.0, Fa + alpha * (F_d - Fc))
@@ -204,6 +320,20 @@ def non_dominant(A=0.3, F_d=0.15, F_0=0.25, alpha=0.5, steps=300):
 
 
 def run(out: Path, progress=print) -> dict:
+    """Run the seed 004 experiment (force control on three objects, units, convergence, rotation).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder for the plots.
+    progress : callable
+        Called with one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The JSON-able result.
+    """
     out = Path(out)
     methods, traces = {"MAX_TORQUE": {}, "POSITION": {}}, {}
     for method in methods:
@@ -213,13 +343,13 @@ def run(out: Path, progress=print) -> dict:
             traces[(method, obj)] = (t, F, Fd)
             progress(f"  {method} {obj}: {methods[method][obj]}")
     units = {}
-    t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5, k_f=0.004, min_offset=0.0)
+    t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5, K_f=0.004, min_offset=0.0)
     units["kf_0.004_SI"] = {"ss_err_N": _ss_err(t, F, Fd),
                             "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
     t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5)
     units["kf_4_SI_(0.004_mm)"] = {"ss_err_N": _ss_err(t, F, Fd),
                                    "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
-    t, F, Fd, _ = force_run("MAX_TORQUE", 10e3, duration=1.5, k_p=10.0, k_i=30.0)
+    t, F, Fd, _ = force_run("MAX_TORQUE", 10e3, duration=1.5, K_p=10.0, K_i=30.0)
     units["paper_kp10_ki30_literal"] = {"ss_err_N": _ss_err(t, F, Fd),
                                         "max_joint_offset_rad": float("nan"),
                                         "overshoot_N": float(max(0.0, F.max() - F_STEP))}
@@ -227,7 +357,7 @@ def run(out: Path, progress=print) -> dict:
     conv = convergence()
     progress(f"  convergence: {conv}")
     alpha = alpha_study()
-    from modelgen.experiments.two_finger_rotation import rotation
+    from experiments.two_finger_rotation import rotation
     rot, rot_trace = rotation(progress)
     figs = _figures(out, traces, alpha, rot_trace)
     mt, pb = methods["MAX_TORQUE"], methods["POSITION"]
@@ -288,7 +418,7 @@ def run(out: Path, progress=print) -> dict:
         "The baseline's error is not repeatability × stiffness (0.4 mm × 10 kN/m = 4 N would be far larger and "
         f"grow with stiffness; measured {pb['soft_400']['ss_err_N']:.2f} / {pb['rigid']['ss_err_N']:.2f} / "
         f"{pb['stiff_27k']['ss_err_N']:.2f} N on 400 N/m / 10 kN/m / 27 kN/m). Its set-point moves by "
-        f"k_i T_s e ≈ {POS['k_i'] * TS * 0.2 * 1e6:.0f} µm per sample for a 0.2 N error, far below one encoder "
+        f"k_i T_s e ≈ {POS['K_i'] * TS * 0.2 * 1e6:.0f} µm per sample for a 0.2 N error, far below one encoder "
         f"step at the fingertip (0.2° × 70 mm ≈ {np.deg2rad(0.2) * 0.07 * 1e3:.2f} mm): the joint loop sees no "
         "error until the integrator has ramped through the encoder step, dead band and stiction, then the joint "
         "slips (its drops on the soft object).",

@@ -60,6 +60,20 @@ def _table_of_list(rows: list) -> list[str]:
 
 
 def markdown(name: str, result: dict) -> str:
+    """Render an experiment result as Markdown (tables, notes, figure links; module doc).
+
+    Parameters
+    ----------
+    name : str
+        Experiment name.
+    result : dict
+        The result.
+
+    Returns
+    -------
+    str
+        The Markdown text.
+    """
     lines = [f"# Experiment `{name}`", ""]
     if result.get("summary"):
         lines += [str(result["summary"]), ""]
@@ -87,13 +101,30 @@ def markdown(name: str, result: dict) -> str:
 
 
 def write_report(name: str, result: dict, out: Path) -> None:
+    """Write ``out/NAME.json`` and ``out/NAME.md`` from the result.
+
+    Parameters
+    ----------
+    name : str
+        Experiment name.
+    result : dict
+        The result (NaN and inf become null in the JSON).
+    out : str or pathlib.Path
+        Output folder.
+    """
     out = Path(out)
     (out / f"{name}.json").write_text(json.dumps(_clean(result), indent=1) + "\n")
     (out / f"{name}.md").write_text(markdown(name, result))
 
 
 def pyplot():
-    """matplotlib.pyplot on the file-only Agg backend (experiments run headless)."""
+    """matplotlib.pyplot on the file-only Agg backend (experiments run headless).
+
+    Returns
+    -------
+    module
+        matplotlib.pyplot.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -101,7 +132,21 @@ def pyplot():
 
 
 def save_figure(fig, out: Path, name: str, figs: list, dpi: int = 110) -> None:
-    """Lay out ``fig``, write it as ``out/name`` (PNG), close it and append ``name`` to ``figs``."""
+    """Lay out ``fig``, write it as ``out/name`` (PNG), close it and append ``name`` to ``figs``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    out : pathlib.Path
+        Output folder.
+    name : str
+        File name.
+    figs : list of str
+        Figure names of the result (appended to).
+    dpi : int
+        Resolution.
+    """
     fig.tight_layout()
     fig.savefig(out / name, dpi=dpi)
     pyplot().close(fig)

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from generated import seed000_finger as F
-from modelgen.experiments.report import pyplot, save_figure
+from experiments.report import pyplot, save_figure
 from runtime.controllers.sync_finger import PDFC, TTC, SyncFinger, predicted_sync_ratio
 from runtime.controllers.trajectories import finger_reference
 from runtime.sim.plants import RigidPlant
@@ -60,6 +60,22 @@ def gains(kind: str, omega: float, zeta: float, **extra) -> dict:
     SYNC/TTC: the e_u loop (m + K_d) ë + (K_p + λ K_d) ė + λ K_p e = 0 with K_d = 0.2 m,
     K_p = 2ζ m' ω, λ = ω / (2ζ), m' = 1.2 m (m the nominal motor inertia from M̂_drive).
     PDFC: the same stiffness and damping on Δθ as TTC's sum mode ((1 + β) λ K_p, (1 + β) K_p).
+
+    Parameters
+    ----------
+    kind : str
+        'SYNC', 'TTC' or 'PDFC'.
+    omega : float
+        Loop bandwidth ω [rad/s].
+    zeta : float
+        Damping ratio ζ [-].
+    **extra
+        Further SyncFinger / TTC keywords.
+
+    Returns
+    -------
+    dict
+        Constructor keywords of the controller.
     """
     m1 = 1.2 * _M_NOM
     K_p, lam, K_d = 2 * zeta * m1 * omega, omega / (2 * zeta), 0.2 * _M_NOM
@@ -72,6 +88,26 @@ def gains(kind: str, omega: float, zeta: float, **extra) -> dict:
 
 
 def make(kind: str, omega: float, zeta: float, alpha: float = ALPHA, **extra):
+    """Build a controller for a loop design.
+
+    Parameters
+    ----------
+    kind : str
+        'SYNC', 'TTC' or 'PDFC'.
+    omega : float
+        Loop bandwidth ω [rad/s].
+    zeta : float
+        Damping ratio ζ [-].
+    alpha : float
+        Synchronization gain α (0 gives TTC).
+    **extra
+        Further SyncFinger / TTC keywords.
+
+    Returns
+    -------
+    Controller
+        A SyncFinger, TTC or PDFC.
+    """
     if kind == "PDFC":
         return PDFC(**gains(kind, omega, zeta))
     if kind == "TTC" or alpha == 0.0:
@@ -80,7 +116,26 @@ def make(kind: str, omega: float, zeta: float, alpha: float = ALPHA, **extra):
 
 
 def simulate(ctrl, ref, *, delay=DELAY, sensors=True, friction="model"):
-    """One run; returns the metrics dict (errors of the true state, degrees) and the series."""
+    """One run on the seed 000 finger (drive space).
+
+    Parameters
+    ----------
+    ctrl : Controller
+        The controller.
+    ref : callable
+        t -> Reference in drive space.
+    delay : int
+        Computation delay in control periods.
+    sensors : bool
+        Encoder quantization and velocity filter on (True) or ideal sensors.
+    friction : str or None
+        Plant friction ('model' or None).
+
+    Returns
+    -------
+    tuple
+        (metrics (errors of the true state, degrees), series); ({"diverged": msg}, None) on failure.
+    """
     plant = RigidPlant(F, space="drive", friction=friction)
     sens = Sensors(encoder=Encoder(resolution=ENCODER_RES), velocity=VelocityEstimator(cutoff=VEL_CUTOFF_HZ)) if sensors else None
     sim = Simulator(plant, ctrl, reference=ref, dt=DT, control_period=PERIOD, delay_steps=delay, sensors=sens)
@@ -116,7 +171,20 @@ def _table(m: dict) -> dict:
 
 
 def fair_search(ref, progress):
-    """Same grid, same limits, same objective for every controller."""
+    """Same grid, same limits, same objective for every controller.
+
+    Parameters
+    ----------
+    ref : callable
+        t -> Reference in drive space.
+    progress : callable
+        Progress messages.
+
+    Returns
+    -------
+    tuple
+        (best design and metrics per controller, every design tried).
+    """
     best, tried = {}, {}
     for kind in ("PDFC", "TTC", "SYNC"):
         rows = []
@@ -156,6 +224,20 @@ def _sweep(ref, ttc, sync, alphas=SWEEP, design=PAPER, **extra):
 
 
 def run(out: Path, progress=print) -> dict:
+    """Run the seed 000 experiment (paper gains, fair search, α sweep, causes).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder for the plots.
+    progress : callable
+        Called with one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The JSON-able result.
+    """
     out = Path(out)
     ref = finger_reference(F.ACTUATION, dwell=0.2, hold=0.3)
     notes, series = [], {}

@@ -22,16 +22,27 @@ from modelgen.algorithms.energy import kinetic_energy, potential_energy
 from modelgen.algorithms.forward_dynamics import forward_dynamics
 from modelgen.algorithms.jacobian_dot import classical_acceleration_bias, jacobian_time_derivative
 from modelgen.ir import Arg
-from modelgen.model.context import DerivationContext
-from modelgen.model.families.dynamics import COORD
+from modelgen.derive.context import DerivationContext
+from modelgen.derive.families.dynamics import COORD
 
 TAU = {"joint": "tau: joint torques (..., n) [N·m or N]", "reduced": "tau: generalized forces on the "
        "independent joints, T.T @ tau_joint (..., n) [N·m or N]", "drive": "tau: motor torques (..., n) [N·m]"}
 
 
 def emit(ctx: DerivationContext) -> None:
-    sym = ctx.sym
-    P = potential_energy(ctx.tree, sym, ctx.world)
+    """Add this family's routines (module docstring) to the context.
+
+    Parameters
+    ----------
+    ctx : DerivationContext
+        The shared derivation state.
+
+    Returns
+    -------
+    None
+        Nothing: no manifest entries.
+    """
+    P = potential_energy(ctx.tree, ctx.world)
     for cs in ctx.coordinates:
         n, s, kind = cs.n, cs.suffix, cs.kind
         x, xd, _ = ctx.coordinate_symbols(cs)

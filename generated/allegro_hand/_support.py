@@ -1,6 +1,6 @@
-"""Argument checks and single-state/batch dispatch for the generated model packages.
+"""Argument checks and single-state/batch dispatch of this generated model package.
 
-DO NOT EDIT: written by modelgen.
+DO NOT EDIT: written by modelgen (the same file in every package).
 """
 
 import numpy as _np

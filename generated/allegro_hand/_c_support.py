@@ -2,7 +2,8 @@
 
 Locate, compile and call the C kernels of a generated package (standard library + NumPy only).
 
-This module's own source is written to ``generated/_c_support.py`` by ``modelgen build``; the
+This module's own source is written into every generated package as ``_c_support.py`` by
+``modelgen build`` (so a package copied anywhere can load or compile its own kernels); the
 build also uses it to compile each model, so the compile logic exists once.
 
 A model's shared library is named ``_<name>.<key>.so`` where ``key`` hashes the C sources, the
@@ -48,6 +49,18 @@ size_t mg_probe(const void *obj) { return (size_t)MG_DATA(obj); }
 
 
 def shim_source(header_bytes: int) -> str:
+    """C source of the Python glue: ``mg_probe`` and the trampolines ``mg_call2`` … ``mg_call<MAX_ARGS>``.
+
+    Parameters
+    ----------
+    header_bytes : int
+        Offset of an ndarray's data pointer from the object's start (``sizeof(PyObject)``).
+
+    Returns
+    -------
+    str
+        The glue's C99 text.
+    """
     lines = [_SHIM_HEAD.replace("MG_HEADER", str(header_bytes))]
     for k in range(2, MAX_ARGS + 1):
         params = ", ".join(["const double *"] * (k - 1) + ["double *"])
@@ -61,10 +74,19 @@ HEADER_BYTES = object.__basicsize__  # sizeof(PyObject) on this interpreter (16 
 
 
 class CompilerNotFound(RuntimeError):
+    """No C compiler is found, or the compiler cannot be run."""
+
     pass
 
 
 def cache_dir() -> Path:
+    """The per-user library cache: ``$MODELGEN_CACHE``, else ``$XDG_CACHE_HOME/modelgen``, else ``~/.cache/modelgen``.
+
+    Returns
+    -------
+    Path
+        The cache folder (not created).
+    """
     if os.environ.get("MODELGEN_CACHE"):
         return Path(os.environ["MODELGEN_CACHE"])
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
@@ -72,7 +94,13 @@ def cache_dir() -> Path:
 
 
 def find_compiler() -> list[str] | None:
-    """The C compiler command: ``$CC`` (split like a shell word list), else cc, gcc or clang."""
+    """The C compiler command: ``$CC`` (split like a shell word list), else cc, gcc or clang.
+
+    Returns
+    -------
+    list of str or None
+        The command words, or None when no compiler is found.
+    """
     if os.environ.get("CC"):
         cmd = shlex.split(os.environ["CC"])
         return cmd if cmd and shutil.which(cmd[0]) else None
@@ -83,6 +111,20 @@ def find_compiler() -> list[str] | None:
 
 
 def library_key(folder: Path, name: str) -> str:
+    """Key of a model's library: a hash of ``<name>.h``, ``<name>.c``, the glue source and the flags.
+
+    Parameters
+    ----------
+    folder : Path
+        Folder holding ``<name>.h`` and ``<name>.c``.
+    name : str
+        The model's C identifier.
+
+    Returns
+    -------
+    str
+        16 hexadecimal digits.
+    """
     h = hashlib.sha256()
     for part in ((folder / f"{name}.h").read_bytes(), (folder / f"{name}.c").read_bytes(),
                  shim_source(HEADER_BYTES).encode(), " ".join(CFLAGS + LIBS).encode()):
@@ -91,6 +133,20 @@ def library_key(folder: Path, name: str) -> str:
 
 
 def library_name(folder: Path, name: str) -> str:
+    """File name ``_<name>.<key>.so`` of a model's library (see :func:`library_key`).
+
+    Parameters
+    ----------
+    folder : Path
+        Folder holding ``<name>.h`` and ``<name>.c``.
+    name : str
+        The model's C identifier.
+
+    Returns
+    -------
+    str
+        The library's file name.
+    """
     return f"_{name}.{library_key(folder, name)}.so"
 
 
@@ -98,8 +154,30 @@ def compile_library(folder: Path, name: str, target: Path, compiler: list[str] |
                     flags: tuple[str, ...] = CFLAGS) -> list[str]:
     """Compile ``folder/<name>.c`` and the glue into the shared library ``target`` (atomically).
 
-    Returns the command run. Raises CompilerNotFound without a compiler, RuntimeError (with the
-    compiler's output) when compilation fails.
+    Parameters
+    ----------
+    folder : Path
+        Folder holding ``<name>.c``.
+    name : str
+        The model's C identifier.
+    target : Path
+        Path of the library to write (its folder is created).
+    compiler : list of str or None, optional
+        Compiler command; None: :func:`find_compiler`.
+    flags : tuple of str, optional
+        Compiler flags.
+
+    Returns
+    -------
+    list of str
+        The command run.
+
+    Raises
+    ------
+    CompilerNotFound
+        No compiler is found or it cannot be run.
+    RuntimeError
+        Compilation fails (the message has the compiler's output).
     """
     compiler = compiler or find_compiler()
     if compiler is None:
@@ -127,7 +205,29 @@ def compile_library(folder: Path, name: str, target: Path, compiler: list[str] |
 
 
 def locate_library(folder: Path, name: str, compile_missing: bool = True) -> Path:
-    """Path of the model's library: package folder, then cache, else compiled into the cache."""
+    """Path of the model's library: package folder, then cache, else compiled into the cache.
+
+    Parameters
+    ----------
+    folder : Path
+        The package folder (holding ``<name>.h`` and ``<name>.c``).
+    name : str
+        The model's C identifier.
+    compile_missing : bool, optional
+        Compile a missing library into the cache; False: raise instead.
+
+    Returns
+    -------
+    Path
+        The library's path.
+
+    Raises
+    ------
+    FileNotFoundError
+        The library is missing and ``compile_missing`` is False.
+    CompilerNotFound
+        The library is missing and no compiler is found.
+    """
     folder = Path(folder)
     lib = library_name(folder, name)
     for candidate in (folder / lib, cache_dir() / lib):
@@ -141,7 +241,17 @@ def locate_library(folder: Path, name: str, compile_missing: bool = True) -> Pat
 
 
 class Library:
-    """The loaded kernels of one model: ``call(kernel, *arrays)`` and ``batch(kernel, n, ...)``."""
+    """The loaded kernels of one model: ``call(kernel, *arrays)`` and ``batch(kernel, n, ...)``.
+
+    Parameters
+    ----------
+    folder : Path
+        The package folder (holding ``<name>.h`` and ``<name>.c``).
+    name : str
+        The model's C identifier.
+    path : Path or None, optional
+        The library to load; None: :func:`locate_library`.
+    """
 
     def __init__(self, folder: Path, name: str, path: Path | None = None):
         self.name = name
@@ -159,7 +269,20 @@ class Library:
             self._tramp[k] = t
 
     def single(self, kernel: str, nargs: int):
-        """``f(*arrays)`` calling ``<name>_<kernel>`` on contiguous float64 arrays (inputs, then output)."""
+        """``f(*arrays)`` calling ``<name>_<kernel>`` on contiguous float64 arrays (inputs, then output).
+
+        Parameters
+        ----------
+        kernel : str
+            The routine's name.
+        nargs : int
+            Number of pointer arguments (inputs + outputs), at most ``MAX_ARGS``.
+
+        Returns
+        -------
+        callable
+            ``f(*arrays)``, writing into the last array.
+        """
         fn = getattr(self.dll, f"{self.name}_{kernel}")
         if self.fast:
             tramp, address = self._tramp[nargs], ctypes.cast(fn, ctypes.c_void_p).value
@@ -174,7 +297,20 @@ class Library:
         return call
 
     def batch(self, kernel: str, n_inputs: int):
-        """``f(n, [(array, step), ...], out)`` calling ``<name>_<kernel>_batch``."""
+        """``f(n, [(array, step), ...], out)`` calling ``<name>_<kernel>_batch``.
+
+        Parameters
+        ----------
+        kernel : str
+            The routine's name.
+        n_inputs : int
+            Number of inputs.
+
+        Returns
+        -------
+        callable
+            ``f(n, [(array, step), ...], out)``; a step of 0 shares the input across the ``n`` states.
+        """
         fn = getattr(self.dll, f"{self.name}_{kernel}_batch")
         fn.argtypes = [ctypes.c_size_t] + [ctypes.c_void_p, ctypes.c_size_t] * n_inputs + [ctypes.c_void_p]
         fn.restype = None
@@ -193,10 +329,28 @@ _F8 = np.dtype(np.float64)
 def evaluate(single, batch, shape, args, check):
     """General path of a C-backed function: ``args`` = ((value, size, name), ...).
 
-    ``check(value, size, name)`` is the NumPy package's argument check (``_support.real_array``),
+    ``check(value, size, name)`` is the package's NumPy argument check (``_support.real_array``),
     so both backends accept and reject the same inputs; the checked arrays are made contiguous
     float64 and their leading dimensions broadcast; one state calls ``single``, more call
     ``batch`` (an input without leading dimensions is shared with step 0).
+
+    Parameters
+    ----------
+    single : callable
+        The single-state kernel call (see :meth:`Library.single`).
+    batch : callable
+        The batched kernel call (see :meth:`Library.batch`).
+    shape : tuple of int
+        Shape of one state's result.
+    args : sequence of tuple
+        ``(value, size, name)`` of every input.
+    check : callable
+        ``check(value, size, name)`` returning the checked array or raising.
+
+    Returns
+    -------
+    numpy.ndarray
+        The result, of shape ``shape`` or ``lead + shape`` for leading dimensions ``lead``.
     """
     arrays, single_state = [], True
     for v, n, name in args:
@@ -226,6 +380,19 @@ def evaluate(single, batch, shape, args, check):
 
 
 def package_library(module_file: str, name: str) -> Library:
-    """The Library of the generated package whose ``c_backend.py`` is ``module_file``."""
+    """The Library of the generated package whose ``c_backend.py`` is ``module_file``.
+
+    Parameters
+    ----------
+    module_file : str
+        Path of the package's ``c_backend.py`` (its ``__file__``).
+    name : str
+        The model's C identifier.
+
+    Returns
+    -------
+    Library
+        The loaded kernels.
+    """
     return Library(Path(module_file).parent, name)
 

@@ -26,13 +26,25 @@ import casadi as ca
 
 from modelgen.algorithms.forward_dynamics import forward_dynamics
 from modelgen.algorithms.friction import friction_torque
+from modelgen.derive.context import DerivationContext
 from modelgen.ir import Arg
-from modelgen.model.context import DerivationContext
 from modelgen.model.coordinates import actuation_matrix
 
 
 def emit(ctx: DerivationContext) -> None:
-    independent = ctx.tree.spec.independent_joints
+    """Add this family's routines (module docstring) to the context.
+
+    Parameters
+    ----------
+    ctx : DerivationContext
+        The shared derivation state.
+
+    Returns
+    -------
+    None
+        Nothing (no routine unless every independent joint is elastic).
+    """
+    independent = ctx.tree.independent_joints
     if not independent or any(j.transmission.kind != "elastic" for j in independent):
         return
     sym = ctx.sym
@@ -42,11 +54,11 @@ def emit(ctx: DerivationContext) -> None:
     A = ca.DM(actuation_matrix(ctx.tree)[0])
     x, xd, _ = ctx.coordinate_symbols(cs)
     th, thd, tau_m, tau_l = (ca.SX.sym(nm, n) for nm in ("theta", "thetad", "tau_m", "tau_link"))
-    K, Jm, Bm = ([sym.value(j.transmission.get(k)) for j in independent]
+    K, Jm, Bm = ([j.transmission.get(k) for j in independent]
                  for k in ("stiffness", "motor_inertia", "motor_damping"))
     spring = ca.vertcat(*[K[i] * e for i, e in enumerate(ca.vertsplit(th - ca.mtimes(A, x)))])
     M, h, f_link = ctx.term(cs, "M"), ctx.term(cs, "h"), ctx.term(cs, "friction")
-    f_motor = friction_torque(list(drive.extra_friction), sym, thd) if drive and drive.extra_friction \
+    f_motor = friction_torque(list(drive.extra_friction), thd) if drive and drive.extra_friction \
         else ca.SX.zeros(n)
     state = ca.vertcat(x, th, xd, thd)
     inputs = [(Arg("x", (4 * n,), "state [q_ind, theta_m, qd_ind, thetad_m] [rad, rad/s]"), state),

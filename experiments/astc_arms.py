@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from generated import seed003_planar_arm as ARM
-from modelgen.experiments.report import pyplot, save_figure
+from experiments.report import pyplot, save_figure
 from runtime.controllers.astc import AJSC, AJTC, ASTC
 from runtime.controllers.trajectories import circle, exponential_approach
 from runtime.sim.api import Reference
@@ -47,8 +47,29 @@ PROJ_LK = (0.2, 0.25, 0.4)                 # larger kinematic adaptation gains f
 
 
 def reachability(bases, refs, p, t_end, n=400):
-    """Problems of the desired paths: list of (robot index, message), empty when every path lies
-    inside |r1 − r2| + MARGIN ≤ |x^d(t) − base| ≤ r1 + r2 − MARGIN for t in [0, t_end]."""
+    """Problems of the desired paths (the annulus each arm can reach).
+
+    Every path must lie inside |r1 − r2| + MARGIN ≤ |x^d(t) − base| ≤ r1 + r2 − MARGIN for t in
+    [0, t_end].
+
+    Parameters
+    ----------
+    bases : array_like
+        (k, 2) base positions [m].
+    refs : list of callable
+        t -> Reference per arm.
+    p : array_like
+        (k, NP) parameters (link lengths r1, r2 first).
+    t_end : float
+        End time [s].
+    n : int
+        Number of sample times.
+
+    Returns
+    -------
+    list of tuple
+        (robot index, message), empty when every path is reachable.
+    """
     msgs = []
     ts = np.linspace(0.0, t_end, n)
     for i, (b, ref) in enumerate(zip(bases, refs)):
@@ -61,7 +82,22 @@ def reachability(bases, refs, p, t_end, n=400):
 
 
 def ik(d, r1, r2, elbow=1.0):
-    """Joint angles placing the tip at d (relative to the base) [rad]."""
+    """Joint angles placing the tip at d (relative to the base).
+
+    Parameters
+    ----------
+    d : numpy.ndarray
+        (2,) tip position relative to the base [m].
+    r1, r2 : float
+        Link lengths [m].
+    elbow : float
+        +1 or −1, the elbow branch.
+
+    Returns
+    -------
+    numpy.ndarray
+        (2,) joint angles [rad].
+    """
     c2 = (d @ d - r1 * r1 - r2 * r2) / (2 * r1 * r2)
     q2 = elbow * np.arccos(np.clip(c2, -1.0, 1.0))
     return np.array([np.arctan2(d[1], d[0]) - np.arctan2(r2 * np.sin(q2), r1 + r2 * np.cos(q2)), q2])
@@ -93,7 +129,30 @@ def _stack(refs):
 
 
 def simulate(kind, P, bases, refs, t_end, gains=GAINS, transient=TRANSIENT):
-    """One run of ASTC/AJTC/AJSC; (metrics, series) — metrics {"diverged": msg} on failure."""
+    """One run of ASTC, AJTC or AJSC on k arms.
+
+    Parameters
+    ----------
+    kind : str
+        'ASTC', 'AJTC' or 'AJSC'.
+    P : array_like
+        (k, NP) true parameters.
+    bases : array_like
+        (k, 2) base positions [m].
+    refs : list of callable
+        t -> Reference per arm.
+    t_end : float
+        Duration [s].
+    gains : dict
+        Controller gains.
+    transient : float
+        Time excluded from the RMS metrics [s].
+
+    Returns
+    -------
+    tuple
+        (metrics, series); metrics {"diverged": msg} and series None on failure.
+    """
     k = len(bases)
     q0 = np.array([ik(refs[i](0.0).pos - bases[i], P[i][0], P[i][1]) for i in range(k)])
     th_k0 = np.array([K_EST[i % 2] for i in range(k)])
@@ -135,6 +194,20 @@ def _table(met):
 
 
 def run(out: Path, progress=print) -> dict:
+    """Run the seed 003 experiment (four arms, projection study, ablation, circles).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder for the plots.
+    progress : callable
+        Called with one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The JSON-able result.
+    """
     out = Path(out)
     notes = []
     # task 1: four arms

@@ -3,7 +3,7 @@
 Each experiment is a module in this package with ``NAME`` (the CLI name) and
 ``run(out: Path, progress) -> dict``; it returns the JSON-able results and writes its PNG plots
 into ``out``. :func:`run_experiment` writes ``out/NAME.json`` and ``out/NAME.md`` from the result
-(through :mod:`modelgen.experiments.report`). Register a module in :data:`MODULES`.
+(through :mod:`experiments.report`). Register a module in :data:`MODULES`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-# CLI name -> module under modelgen.experiments
+# CLI name -> module under experiments
 MODULES: dict[str, str] = {
     "impedance-finger": "impedance_finger",
     "max-torque-force": "max_torque_force",
@@ -21,16 +21,39 @@ MODULES: dict[str, str] = {
 
 
 def names() -> list[str]:
+    """The registered experiment names (the CLI names).
+
+    Returns
+    -------
+    list of str
+        Sorted names.
+    """
     return sorted(MODULES)
 
 
 def run_experiment(name: str, out: Path, progress=print) -> dict:
+    """Run one experiment and write ``out/NAME.json``, ``out/NAME.md`` and its plots.
+
+    Parameters
+    ----------
+    name : str
+        CLI name (see :func:`names`).
+    out : str or pathlib.Path
+        Output folder (created).
+    progress : callable
+        Called with one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The JSON-able result.
+    """
     from modelgen.errors import ModelgenError
-    from modelgen.experiments.report import write_report
+    from experiments.report import write_report
     if name not in MODULES:
         from modelgen.errors import did_you_mean
         raise ModelgenError(f"unknown experiment '{name}'{did_you_mean(name, MODULES)}; known: {', '.join(names()) or 'none'}")
-    module = importlib.import_module(f"modelgen.experiments.{MODULES[name]}")
+    module = importlib.import_module(f"experiments.{MODULES[name]}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     result = module.run(out, progress)

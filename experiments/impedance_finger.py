@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modelgen.experiments.report import pyplot, save_figure
+from experiments.report import pyplot, save_figure
 
 NAME = "impedance-finger"
 
@@ -54,7 +54,7 @@ def _observer(f, sign="smooth", gain=1.0, x0=None):
     from runtime.controllers.ekf_friction import FrictionObserverBank
     K, Jm, Bm = np.asarray(f.elastic_params()).T
     observe = np.asarray(f.motor_friction_params())[:, 1] > 0
-    return FrictionObserverBank(inertia=Jm, damping=Bm, dt=TC, Q=EKF_Q, R=[ENC ** 2 / 12 + 1e-12, 1e-8],
+    return FrictionObserverBank(inertia=Jm, damping=Bm, period=TC, Q=EKF_Q, R=[ENC ** 2 / 12 + 1e-12, 1e-8],
                                 smoothing=0.02, freeze_below=0.1, sign=sign, observe=observe, gain=gain, x0=x0)
 
 
@@ -103,13 +103,27 @@ def _pitch_reference(t):
 
 
 def tracking(f, progress):
+    """Joint impedance tracking of the pitch sinusoid without / with friction compensation.
+
+    Parameters
+    ----------
+    f : module
+        The seed-001 package.
+    progress : callable
+        Progress messages.
+
+    Returns
+    -------
+    tuple
+        (metrics per case, logs per case, observer estimates (K, n, 2)).
+    """
     from runtime.controllers.impedance import JointImpedance
     out, logs, hist = {}, {}, []
     cases = [("without_friction_comp", None, None), ("with_friction_comp", "smooth", 1.0),
              ("hard_sign_comp", "hard", 1.0)]
     for name, sign, gain in cases:
         obs = None if sign is None else _observer(f, sign, gain)
-        c = JointImpedance(model=f, K_d=K_D, D_d=D_D, friction=obs)
+        c = JointImpedance(model=f, K_q=K_D, D_q=D_D, friction=obs)
         store = hist if name == "with_friction_comp" else []
         log = _run(f, c, _pitch_reference, T_TRACK, Q0, record=store if obs is not None else None)
         qd = np.array([_pitch_reference(t).pos for t in log.t])
@@ -124,6 +138,22 @@ def tracking(f, progress):
 
 
 def ekf_summary(f, hist, t):
+    """Friction estimates of the EKF against the true motor friction.
+
+    Parameters
+    ----------
+    f : module
+        The seed-001 package.
+    hist : numpy.ndarray
+        (K, n, 2) estimates b̂, ĉ per control instant.
+    t : numpy.ndarray
+        (K,) times [s].
+
+    Returns
+    -------
+    dict
+        True and estimated b, c and the convergence time.
+    """
     P = np.asarray(f.motor_friction_params())
     obs = P[:, 1] > 0
     b_true, c_true = P[obs, 0], P[obs, 1]
@@ -138,6 +168,22 @@ def ekf_summary(f, hist, t):
 
 
 def cartesian(f, ekf_x0, progress):
+    """Cartesian impedance pressing into a wall: measured motor-side, tip and series stiffness.
+
+    Parameters
+    ----------
+    f : module
+        The seed-001 package.
+    ekf_x0 : numpy.ndarray
+        Learned friction estimates to start the observer from.
+    progress : callable
+        Progress messages.
+
+    Returns
+    -------
+    tuple
+        (stiffness slopes [N/m] and peak force [N], traces for the plot).
+    """
     from runtime.controllers.impedance import CartesianImpedance, series_stiffness
     from runtime.sim.api import Reference
     from runtime.sim.contact import Contact
@@ -173,6 +219,20 @@ def cartesian(f, ekf_x0, progress):
 
 
 def release(f, ekf_x0):
+    """Cartesian impedance regulation to a free-space target after release.
+
+    Parameters
+    ----------
+    f : module
+        The seed-001 package.
+    ekf_x0 : numpy.ndarray
+        Learned friction estimates to start the observer from.
+
+    Returns
+    -------
+    tuple
+        (mean steady-state error [m], displacement trace).
+    """
     from runtime.controllers.impedance import CartesianImpedance
     from runtime.sim.api import Reference
     q_target = np.array([0.0, 0.35, 0.6])
@@ -188,6 +248,20 @@ def release(f, ekf_x0):
 
 
 def gravity(f, progress):
+    """Seed 001 gravity identification from static poses, and the quasi-static link estimate.
+
+    Parameters
+    ----------
+    f : module
+        The seed-001 package.
+    progress : callable
+        Progress messages.
+
+    Returns
+    -------
+    dict
+        Identified masses [kg], residual [N·m] and the link-estimate errors [rad].
+    """
     from runtime.controllers.gravity_id import (identify_masses, mass_regressor, mass_regressor_from_Yg,
                                                 quasi_static_link)
     from runtime.controllers.impedance import JointImpedance
@@ -206,7 +280,7 @@ def gravity(f, progress):
         a = targets[k - 1] if k else targets[0]
         return Reference(rest_to_rest(t - k * seg, 0.2, a, targets[k])[0], np.zeros(3), np.zeros(3))
 
-    c = JointImpedance(model=f, K_d=3.0, D_d=0.02)
+    c = JointImpedance(model=f, K_q=3.0, D_q=0.02)
     log = _run(f, c, ref, seg * len(targets), poses[0] + delta)
     A = np.asarray(f.ACTUATION)
     K = np.asarray(f.elastic_params())[:, 0]
@@ -274,6 +348,20 @@ def _figures(out: Path, logs, hist, cart, f):
 
 
 def run(out: Path, progress=print) -> dict:
+    """Run the seed 001 experiment (tracking, EKF, Cartesian stiffness, release, gravity).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder for the plots.
+    progress : callable
+        Called with one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The JSON-able result.
+    """
     f = _model()
     out = Path(out)
     track, logs, hist = tracking(f, progress)

@@ -10,7 +10,7 @@ In a coordinate set x with q = T x + c:  M_x = Tᵀ M T,  C_x = Tᵀ C(q, T ẋ)
 from __future__ import annotations
 
 from modelgen.algorithms.kinematics import frame_pose
-from modelgen.model.context import DerivationContext
+from modelgen.derive.context import DerivationContext
 
 COORD = {"joint": "q: joint positions (..., NQ) [rad or m]",
          "reduced": "q: independent joint positions (..., NQ_REDUCED) [rad or m]",
@@ -18,7 +18,19 @@ COORD = {"joint": "q: joint positions (..., NQ) [rad or m]",
 
 
 def emit(ctx: DerivationContext) -> None:
-    poses = {f: frame_pose(ctx.tree, ctx.sym, ctx.world, f) for f in ctx.tree.frames}
+    """Add this family's routines (module docstring) to the context.
+
+    Parameters
+    ----------
+    ctx : DerivationContext
+        The shared derivation state.
+
+    Returns
+    -------
+    None
+        Nothing: no manifest entries.
+    """
+    poses = {f: frame_pose(ctx.tree, ctx.world, f) for f in ctx.tree.frames}
     for cs in ctx.coordinates:
         n, s = cs.n, cs.suffix
         coord = COORD[cs.kind]

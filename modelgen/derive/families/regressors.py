@@ -21,14 +21,16 @@ from modelgen.algorithms.kinematic_regressor import NotLinearError, kinematic_re
 from modelgen.algorithms.kinematics import frame_jacobian
 from modelgen.algorithms.regressor import INERTIA_KEYS, inertial_parameters, joint_columns, rigid_body_regressor
 from modelgen.algorithms.spatial import sx3
+from modelgen.derive.context import DerivationContext
+from modelgen.derive.families.dynamics import COORD
 from modelgen.errors import SpecError
-from modelgen.ir import Arg
-from modelgen.model.context import DerivationContext
-from modelgen.model.families.dynamics import COORD
+from modelgen.ir import Arg, lower
+from modelgen.symbolic import routine_to_sympy, sympy_number
 
 GRAVITY_KEYS = INERTIA_KEYS[:4]
 N_STATES = 40  # random states stacked for the base parameters (≥ L / n rows are needed)
 TASK_FRAME = "tip"
+NUMBER = {"max_den": 100, "digits": 12}  # readable numbers: a fraction p/q (q ≤ 100) when exact, else 12 digits
 
 
 def _col(values) -> ca.SX:
@@ -36,19 +38,31 @@ def _col(values) -> ca.SX:
 
 
 def emit(ctx: DerivationContext) -> dict:
+    """Add this family's routines (module docstring) to the context.
+
+    Parameters
+    ----------
+    ctx : DerivationContext
+        The shared derivation state.
+
+    Returns
+    -------
+    dict
+        "regressors" (base parameters per coordinate set) and "constants" (column names).
+    """
     tree, sym = ctx.tree, ctx.sym
     n = tree.nq
     qdr, qddr = ca.SX.sym("qdr", n), ca.SX.sym("qddr", n)
-    g = sx3([sym.value(v) for v in tree.spec.gravity])
+    g = sx3(tree.gravity)
     Y_rb = rigid_body_regressor(tree, ctx.local, sym.qd, qdr, qddr, g)
-    th_rb, names_rb = inertial_parameters(tree, sym, ctx.local)
+    th_rb, names_rb = inertial_parameters(tree, ctx.local)
     frictions = [b.joint.friction for b in tree.bodies if b.coordinate is not None]
-    cols, th_j, names_j = joint_columns(tree, sym, frictions, sym.qd, qdr, qddr, tree.joint_names)
+    cols, th_j, names_j = joint_columns(tree, frictions, sym.qd, qdr, qddr, tree.joint_names)
     Yd = ca.horzcat(Y_rb, *cols)
     theta_d, names_d = th_rb + th_j, names_rb + names_j
     zero = ca.SX.zeros(n)
     Yg = rigid_body_regressor(tree, ctx.local, zero, zero, zero, g, GRAVITY_KEYS)
-    theta_g, names_g = inertial_parameters(tree, sym, ctx.local, GRAVITY_KEYS)
+    theta_g, names_g = inertial_parameters(tree, ctx.local, GRAVITY_KEYS)
     kin = _kinematic(ctx)
     constants, info = {}, {}
     for cs in ctx.coordinates:
@@ -61,7 +75,7 @@ def emit(ctx: DerivationContext) -> dict:
         Yx = ca.mtimes(Tt, Yd if cs.kind == "joint" else ca.substitute([Yd], src, dst)[0])
         th_x, nm_x = list(theta_d), list(names_d)
         if cs.extra_friction:
-            mc, mth, mnm = joint_columns(tree, sym, list(cs.extra_friction), xd, xdr, xddr, cs.names, with_armature=False)
+            mc, mth, mnm = joint_columns(tree, list(cs.extra_friction), xd, xdr, xddr, cs.names, with_armature=False)
             Yx = ca.horzcat(Yx, *mc)
             th_x, nm_x = th_x + mth, nm_x + [f"motor:{k}" for k in mnm]
         L = len(nm_x)
@@ -123,7 +137,7 @@ def _kinematic(ctx: DerivationContext):
         return None
     names = list(spec.parameters)
     idx = [names.index(k) for k in spec.kinematic_parameters]
-    J = frame_jacobian(ctx.tree, ctx.sym, ctx.world, TASK_FRAME)
+    J = frame_jacobian(ctx.tree, ctx.world, TASK_FRAME)
     v = ca.mtimes(J[0:3, :], ctx.sym.qd)
     try:
         Yk = kinematic_regressor(v, ctx.sym.p, idx, [ctx.sym.q, ctx.sym.qd])
@@ -180,9 +194,8 @@ def _readable(ctx, basis, names, geo, theta) -> dict:
         factor = sympy.Integer(1)
         for k, e in enumerate(mono):
             factor *= g[k] ** e
-        K += sympy.Matrix(c.shape[0], c.shape[1], lambda i, j: _num(c[i, j])) * factor
-    values = [_sx_to_sympy(v, ctx.sym.p, psyms) if not isinstance(v, float) else _num(v)
-              for v in theta]
+        K += sympy.Matrix(c.shape[0], c.shape[1], lambda i, j: sympy_number(c[i, j], **NUMBER)) * factor
+    values = _theta_to_sympy(ctx, theta, psyms)
     out = {}
     for r, i in enumerate(basis.indep):
         terms = [(K[r, c], j) for c, j in enumerate(basis.dep) if K[r, c] != 0]
@@ -192,39 +205,10 @@ def _readable(ctx, basis, names, geo, theta) -> dict:
     return out
 
 
-def _num(x: float):
-    """A float as a sympy number: a simple fraction when it is one, else 12 significant digits."""
-    import sympy
-    from fractions import Fraction
-    f = Fraction(float(x)).limit_denominator(100)
-    if float(f) == float(x):
-        return sympy.Rational(f.numerator, f.denominator)
-    return sympy.Float(float(f"{float(x):.12g}"), 12)
-
-
-def _sx_to_sympy(expr: ca.SX, p: ca.SX, psyms: list):
-    """A scalar SX expression of p as a sympy expression (for the manifest's readable text)."""
-    import sympy
-    fn = ca.Function("e", [p], [expr])
-    work: dict[int, object] = {}
-    unary = {ca.OP_NEG: lambda a: -a, ca.OP_SQ: lambda a: a * a, ca.OP_TWICE: lambda a: 2 * a,
-             ca.OP_SIN: sympy.sin, ca.OP_COS: sympy.cos, ca.OP_TAN: sympy.tan, ca.OP_SQRT: sympy.sqrt,
-             ca.OP_INV: lambda a: 1 / a, ca.OP_ASSIGN: lambda a: a}
-    binary = {ca.OP_ADD: lambda a, b: a + b, ca.OP_SUB: lambda a, b: a - b, ca.OP_MUL: lambda a, b: a * b,
-              ca.OP_DIV: lambda a, b: a / b, ca.OP_POW: lambda a, b: a ** b, ca.OP_CONSTPOW: lambda a, b: a ** b}
-    out = sympy.Integer(0)
-    for k in range(fn.n_instructions()):
-        op, ins, outs = fn.instruction_id(k), fn.instruction_input(k), fn.instruction_output(k)
-        if op == ca.OP_INPUT:
-            work[outs[0]] = psyms[ins[1]]
-        elif op == ca.OP_CONST:
-            work[outs[0]] = _num(fn.instruction_constant(k))
-        elif op == ca.OP_OUTPUT:
-            out = work[ins[0]]
-        elif op in unary:
-            work[outs[0]] = unary[op](work[ins[0]])
-        elif op in binary:
-            work[outs[0]] = binary[op](work[ins[0]], work[ins[1]])
-        else:
-            raise NotImplementedError(f"operation {op} in a parameter expression")
-    return out
+def _theta_to_sympy(ctx, theta, psyms) -> list:
+    """θ^d entries (floats or SX of p) as SymPy expressions of the parameter symbols ``psyms``:
+    lowered to one IR routine and read back by :func:`modelgen.symbolic.routine_to_sympy`."""
+    p = ctx.sym.p
+    r = lower("theta_readable", [(Arg("p", (p.numel(),)), p)], [(Arg("out", (len(theta),)), _col(theta))])
+    out = routine_to_sympy(r, [psyms], constant=lambda v: sympy_number(v, **NUMBER))[0][0]
+    return [out[k, 0] for k in range(len(theta))]

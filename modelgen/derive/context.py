@@ -19,6 +19,32 @@ UNITS = {"q": "rad or m", "qd": "rad/s or m/s", "qdd": "rad/s² or m/s²"}
 
 @dataclass
 class DerivationContext:
+    """What kernel families share while deriving one spec.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        The spec (parameter defaults, kinematic parameters, source for errors).
+    tree : Tree
+        Its resolved tree.
+    sym : Symbols
+        The model's symbols.
+    coordinates : list of CoordinateSet
+        The coordinate sets.
+    frame_kernels : dict of str to str
+        Frame name → identifier stem used in kernel names.
+    local : list
+        Link placements (R, p) in their parents (SX).
+    world : list
+        Link placements in the base frame (SX).
+    full : dict
+        Full-coordinate expressions: "M", "C", "G", "tau", "h", "friction", "J:<frame>".
+    routines : list of Routine
+        The routines added so far.
+    progress : callable or None
+        Told of each kernel name.
+    """
+
     spec: RobotSpec
     tree: Tree
     sym: Symbols
@@ -32,10 +58,22 @@ class DerivationContext:
 
     @property
     def parg(self) -> Arg:
+        """The parameter argument p of every routine, (np,)."""
         return Arg("p", (len(self.spec.parameters),), "parameters, see PARAM_NAMES")
 
     def coordinate_symbols(self, cs: CoordinateSet) -> tuple[ca.SX, ca.SX, ca.SX]:
-        """(x, ẋ, ẍ) of a coordinate set (the model's own q, qd, qdd for the joint set)."""
+        """Return the symbols of a coordinate set.
+
+        Parameters
+        ----------
+        cs : CoordinateSet
+            A coordinate set.
+
+        Returns
+        -------
+        tuple of casadi.SX
+            (x, ẋ, ẍ), (n, 1) each: the model's own q, qd, qdd for the joint set.
+        """
         if cs.kind == "joint":
             return self.sym.q, self.sym.qd, self.sym.qdd
         if not hasattr(self, "_xsyms"):
@@ -45,7 +83,20 @@ class DerivationContext:
         return self._xsyms[cs.kind]
 
     def through(self, cs: CoordinateSet, expr: ca.SX) -> ca.SX:
-        """``expr`` (in q, qd, qdd) evaluated at q = T x + c, qd = T ẋ, qdd = T ẍ."""
+        """Substitute q = T x + c, qd = T ẋ, qdd = T ẍ into an expression.
+
+        Parameters
+        ----------
+        cs : CoordinateSet
+            A coordinate set.
+        expr : casadi.SX
+            An expression in q, qd, qdd.
+
+        Returns
+        -------
+        casadi.SX
+            The expression in the set's symbols.
+        """
         if cs.kind == "joint":
             return expr
         x, xd, xdd = self.coordinate_symbols(cs)
@@ -54,10 +105,24 @@ class DerivationContext:
         return ca.substitute([expr], [self.sym.q, self.sym.qd, self.sym.qdd], to)[0]
 
     def term(self, cs: CoordinateSet, key: str) -> ca.SX:
-        """``full[key]`` in coordinate set ``cs`` (q = T x + c, cached per set and key):
+        """Return ``full[key]`` in a coordinate set (q = T x + c, cached per set and key).
+
         Tᵀ X T for the matrices "M" and "C", X T for a Jacobian "J:<frame>", Tᵀ v for the
         generalized forces "G", "tau", "h" (τ at q̈ = 0) and "friction" (plus the set's own motor
-        friction on ẋ)."""
+        friction on ẋ).
+
+        Parameters
+        ----------
+        cs : CoordinateSet
+            A coordinate set.
+        key : str
+            A key of ``full``.
+
+        Returns
+        -------
+        casadi.SX
+            The term in the set's coordinates.
+        """
         cache = self.__dict__.setdefault("_terms", {})
         if (cs.kind, key) not in cache:
             T = ca.DM(cs.T)
@@ -69,20 +134,56 @@ class DerivationContext:
             else:
                 e = ca.mtimes(T.T, e)
             if key == "friction" and cs.extra_friction:
-                e = e + friction_torque(list(cs.extra_friction), self.sym, self.coordinate_symbols(cs)[1])
+                e = e + friction_torque(list(cs.extra_friction), self.coordinate_symbols(cs)[1])
             cache[(cs.kind, key)] = e
         return cache[(cs.kind, key)]
 
     def args(self, cs: CoordinateSet, *names: str) -> list[tuple[Arg, ca.SX]]:
-        """Routine inputs among q, qd, qdd of ``cs`` (in that naming), then p."""
+        """Build routine inputs among q, qd, qdd of a coordinate set, then p.
+
+        Parameters
+        ----------
+        cs : CoordinateSet
+            A coordinate set.
+        *names : str
+            Among "q", "qd", "qdd", in argument order.
+
+        Returns
+        -------
+        list of tuple
+            (Arg, SX symbol) per input.
+        """
         syms = dict(zip(("q", "qd", "qdd"), self.coordinate_symbols(cs)))
         return [(Arg(n, (cs.n,), UNITS[n]), syms[n]) for n in names] + [(self.parg, self.sym.p)]
 
     def add(self, name: str, inputs, expr: ca.SX, shape: tuple[int, ...], doc: str,
             api: str | None = None, frame: str | None = None, api_doc: str | None = None) -> Routine:
-        """Lower ``expr`` to a routine named ``name``; ``api`` names its public function.
-        ``shape == ()`` is a scalar: the routine has a (1,) output, the public function returns
-        shape (...)."""
+        """Lower an expression to a routine and add it.
+
+        Parameters
+        ----------
+        name : str
+            Routine (kernel) name.
+        inputs : list of tuple
+            (Arg, SX symbol) per input.
+        expr : casadi.SX
+            The output expression.
+        shape : tuple of int
+            Output shape; () is a scalar (a (1,) output, the public function returns shape (...)).
+        doc : str
+            One-line description.
+        api : str or None, optional
+            Name of its public function (None: internal).
+        frame : str or None, optional
+            The frame it belongs to (dispatched by ``frame=``).
+        api_doc : str or None, optional
+            Docstring of the public function (default ``doc``).
+
+        Returns
+        -------
+        Routine
+            The added routine.
+        """
         if self.progress:
             self.progress(name)
         scalar = shape == ()
