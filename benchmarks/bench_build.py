@@ -39,17 +39,23 @@ def main() -> None:
 
     sys.path.insert(0, str(ROOT))
     from generated import seed000_finger as f
+
     q = np.random.default_rng(0).uniform(-1, 1, (100_000, f.NQ))
     f.M(q[:10])
     best = min(_timed(lambda: f.M(q)) for _ in range(5))
     rate = len(q) / best
-    print(f"NumPy M, batch of 100k:       {rate / 1e6:6.2f} M configurations/s (target >= 2 M/s)  ratio {rate / 2e6:4.1f}x")
+    print(
+        f"NumPy M, batch of 100k:       {rate / 1e6:6.2f} M configurations/s (target >= 2 M/s)  ratio "
+        f"{rate / 2e6:4.1f}x"
+    )
     single = min(_timed(lambda: f.M(q[0])) for _ in range(2000))
     print(f"NumPy M, one state:           {single * 1e6:6.2f} us per call")
     try:
         import pinocchio as pin
+
         from modelgen.crosscheck.pinocchio_model import reference_model
         from modelgen.spec.load import load_spec
+
         ref = reference_model(load_spec(ROOT / "specs/seed000_finger.yaml"))
         d = ref.model.createData()
         qs = [ref.q_pin(x) for x in q[:20000]]
@@ -57,8 +63,10 @@ def main() -> None:
         for x in qs:
             pin.crba(ref.model, d, x)
         dt = time.perf_counter() - t
-        print(f"Pinocchio crba, Python loop:  {len(qs) / dt / 1e6:6.2f} M configurations/s  (NumPy batch is "
-              f"{rate / (len(qs) / dt):.1f}x that)")
+        print(
+            f"Pinocchio crba, Python loop:  {len(qs) / dt / 1e6:6.2f} M configurations/s  (NumPy batch is "
+            f"{rate / (len(qs) / dt):.1f}x that)"
+        )
     except ImportError:
         pass
 

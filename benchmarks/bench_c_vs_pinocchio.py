@@ -29,18 +29,31 @@ import pinocchio as pin
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from modelgen.build import build  # noqa: E402
-from modelgen.codegen import c_runtime  # noqa: E402
-from modelgen.crosscheck.pinocchio_model import frame_id, reference_model  # noqa: E402
-from modelgen.derive import derive  # noqa: E402
-from modelgen.spec.load import load_spec  # noqa: E402
+from modelgen.build import build
+from modelgen.codegen import c_runtime
+from modelgen.crosscheck.pinocchio_model import frame_id, reference_model
+from modelgen.derive import derive
+from modelgen.spec.load import load_spec
 
 CPP = ROOT / "benchmarks" / "cpp" / "pin_bench.cpp"
-CXXFLAGS = ["-std=c++17", "-O3", "-DNDEBUG", "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
-            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12"]
-PAIRS = [("M", "pin_crba", 4.0), ("C", "pin_computeCoriolisMatrix", 2.0), ("G", "pin_computeGeneralizedGravity", 5.0),
-         ("tau", "pin_rnea", 5.0), ("Yd", "pin_computeJointTorqueRegressor", None),
-         ("jacobian_tip", "pin_computeFrameJacobian", None), ("forward_dynamics_nofriction", "pin_aba", 1.0)]
+CXXFLAGS = [
+    "-std=c++17",
+    "-O3",
+    "-DNDEBUG",
+    "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
+    "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+    "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+    "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+]
+PAIRS = [
+    ("M", "pin_crba", 4.0),
+    ("C", "pin_computeCoriolisMatrix", 2.0),
+    ("G", "pin_computeGeneralizedGravity", 5.0),
+    ("tau", "pin_rnea", 5.0),
+    ("Yd", "pin_computeJointTorqueRegressor", None),
+    ("jacobian_tip", "pin_computeFrameJacobian", None),
+    ("forward_dynamics_nofriction", "pin_aba", 1.0),
+]
 RUNS = 3
 CHECK_M_TOL = 1e-9  # max |our C M − Pinocchio's crba| the harness reports (check_M)
 AXES = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
@@ -55,8 +68,9 @@ def harness() -> Path:
     exe = ROOT / ".modelgen" / "bench" / f"pin_bench.{key}"
     if not exe.is_file():
         exe.parent.mkdir(parents=True, exist_ok=True)
-        print(f"compiling {CPP.name} (header-only Pinocchio, ~3 min; cached as {exe.relative_to(ROOT)}) ...",
-              flush=True)
+        print(
+            f"compiling {CPP.name} (header-only Pinocchio, ~3 min; cached as {exe.relative_to(ROOT)}) ...", flush=True
+        )
         t0 = time.perf_counter()
         tmp = exe.with_name(exe.name + ".tmp")
         subprocess.run(["c++", *CXXFLAGS, *inc, "-o", str(tmp), str(CPP), "-ldl"], check=True)
@@ -72,7 +86,7 @@ def _joint_type(jm) -> tuple[str, np.ndarray]:
             if "Unaligned" in short:
                 axis = np.array(jm.extract().axis, dtype=float)
                 return (letter + AXES[tuple(axis)], axis) if tuple(axis) in AXES else (letter + "U", axis)
-            return short[len("JointModel"):], np.zeros(3)
+            return short[len("JointModel") :], np.zeros(3)
     raise NotImplementedError(f"joint {short}: not supported by the benchmark harness")
 
 
@@ -86,12 +100,26 @@ def export(spec, model, path: Path, n_states: int = 64, seed: int = 0) -> None:
         kind, axis = _joint_type(m.joints[j])
         X, I = m.jointPlacements[j], m.inertias[j]
         Ic = I.inertia
-        vals = [*axis, *X.rotation.reshape(-1), *X.translation, I.mass, *I.lever,
-                Ic[0, 0], Ic[0, 1], Ic[1, 1], Ic[0, 2], Ic[1, 2], Ic[2, 2], m.armature[m.joints[j].idx_v]]
+        vals = [
+            *axis,
+            *X.rotation.reshape(-1),
+            *X.translation,
+            I.mass,
+            *I.lever,
+            Ic[0, 0],
+            Ic[0, 1],
+            Ic[1, 1],
+            Ic[0, 2],
+            Ic[1, 2],
+            Ic[2, 2],
+            m.armature[m.joints[j].idx_v],
+        ]
         rows.append(f"{m.parents[j]} {kind} " + " ".join(repr(float(v)) for v in vals))
     f = m.frames[frame_id(ref, "tip")]
-    rows.append(f"{f.parentJoint} " + " ".join(repr(float(v)) for v in [*f.placement.rotation.reshape(-1),
-                                                                        *f.placement.translation]))
+    rows.append(
+        f"{f.parentJoint} "
+        + " ".join(repr(float(v)) for v in [*f.placement.rotation.reshape(-1), *f.placement.translation])
+    )
     p0 = [float(v) for v in spec.parameters.values()]
     rows.append(f"{len(p0)} " + " ".join(repr(v) for v in p0))
     rng = np.random.default_rng(seed)
@@ -126,8 +154,9 @@ def main(argv: list[str]) -> int:
             export(spec, model, data)
             t: dict[str, float] = {}
             for _ in range(RUNS):  # the machine is shared: keep each entry's best of RUNS runs
-                out = subprocess.run([str(exe), str(data), str(lib), spec.name], capture_output=True, text=True,
-                                     check=True)
+                out = subprocess.run(
+                    [str(exe), str(data), str(lib), spec.name], capture_output=True, text=True, check=True
+                )
                 for k, v in (line.split() for line in out.stdout.splitlines()):
                     t[k] = min(t.get(k, float("inf")), float(v))
             print(f"\n{spec.name} (nq = {model.tree.nq}); M check vs crba: max |diff| = {t['check_M']:.1e}")
@@ -142,8 +171,10 @@ def main(argv: list[str]) -> int:
                 verdict = "" if target is None else (f"≥{target:g}× " + ("met" if ratio >= target else "MISSED"))
                 print(f"| {ours} | {t[f'c_{ours}']:.0f} | {theirs[4:]} | {t[theirs]:.0f} | {ratio:.1f}× | {verdict} |")
     if bad:
-        print("error: the harness's M check failed (the timings compare different models):\n  "
-              + "\n  ".join(bad), file=sys.stderr)
+        print(
+            "error: the harness's M check failed (the timings compare different models):\n  " + "\n  ".join(bad),
+            file=sys.stderr,
+        )
         return 1
     return 0
 

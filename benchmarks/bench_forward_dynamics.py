@@ -24,10 +24,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))  # for _timing, however the script is started
 
-from _timing import per_call  # noqa: E402
-from modelgen.build import build, import_staged  # noqa: E402
-from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
-from modelgen.spec.load import load_spec  # noqa: E402
+from _timing import per_call
+
+from modelgen.build import build, import_staged
+from modelgen.crosscheck.pinocchio_model import reference_model
+from modelgen.spec.load import load_spec
 
 BATCH = 10_000
 
@@ -57,17 +58,25 @@ def bench(spec_path: Path, out: Path) -> list[str]:
     def pin_loop():
         for a, b, c in zip(QP, VP, TP):
             pin.aba(m, d, a, b, c)
-    seconds = {"ours": per_call(lambda: pkg.forward_dynamics_nofriction(q, qd, tau), 2000),
-               "ours+friction": per_call(lambda: pkg.forward_dynamics(q, qd, tau), 2000),
-               "numpy M→solve": per_call(numpy_solve, 2000),
-               "pin.aba": per_call(lambda: pin.aba(m, d, qp, vp, tp), 2000),
-               "ours batch": per_call(lambda: pkg.forward_dynamics_nofriction(Q, QD, TAU), 3) / BATCH,
-               "pin.aba loop": per_call(pin_loop, 1) / BATCH}
+
+    seconds = {
+        "ours": per_call(lambda: pkg.forward_dynamics_nofriction(q, qd, tau), 2000),
+        "ours+friction": per_call(lambda: pkg.forward_dynamics(q, qd, tau), 2000),
+        "numpy M→solve": per_call(numpy_solve, 2000),
+        "pin.aba": per_call(lambda: pin.aba(m, d, qp, vp, tp), 2000),
+        "ours batch": per_call(lambda: pkg.forward_dynamics_nofriction(Q, QD, TAU), 3) / BATCH,
+        "pin.aba loop": per_call(pin_loop, 1) / BATCH,
+    }
     t = {k: s * 1e6 for k, s in seconds.items()}  # µs per state
-    lines = [f"## {spec.name} (nq = {n})", "",
-             f"ops: forward_dynamics_nofriction {ops['forward_dynamics_nofriction']}, forward_dynamics "
-             f"{ops['forward_dynamics']}; for scale M {ops['M']}, tau {ops['tau']}, C {ops['C']}", "",
-             "| what | µs per state | pin.aba / this |", "|---|---|---|"]
+    lines = [
+        f"## {spec.name} (nq = {n})",
+        "",
+        f"ops: forward_dynamics_nofriction {ops['forward_dynamics_nofriction']}, forward_dynamics "
+        f"{ops['forward_dynamics']}; for scale M {ops['M']}, tau {ops['tau']}, C {ops['C']}",
+        "",
+        "| what | µs per state | pin.aba / this |",
+        "|---|---|---|",
+    ]
     for k, v in t.items():
         base = t["pin.aba loop"] if "batch" in k or "loop" in k else t["pin.aba"]
         lines.append(f"| {k} | {v:.3f} | {base / v:.2f} |")

@@ -41,8 +41,13 @@ def cold_build(out: Path) -> tuple[float, dict]:
     """Wall time of one ``modelgen build`` of the hand into the fresh folder ``out``, and the split it logs."""
     env = {**os.environ, "MODELGEN_CACHE": str(out.parent / f"{out.name}-cache")}  # no C library from earlier runs
     t = time.perf_counter()
-    run = subprocess.run([sys.executable, "-m", "modelgen", "build", str(SPEC), "--out", str(out)], cwd=ROOT,
-                         capture_output=True, text=True, env=env)
+    run = subprocess.run(
+        [sys.executable, "-m", "modelgen", "build", str(SPEC), "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     wall = time.perf_counter() - t
     if run.returncode != 0:
         sys.exit(f"build failed:\n{run.stdout}\n{run.stderr}")
@@ -62,6 +67,7 @@ def pinocchio_order_copy(tmp: Path) -> Path:
     sys.path.insert(0, str(ROOT))
     from modelgen.spec.load import load_spec
     from modelgen.spec.urdf import resolve_urdf
+
     spec = load_spec(SPEC)
     urdf = resolve_urdf(spec.urdf, SPEC.resolve())
     tree = ET.parse(urdf)
@@ -89,6 +95,7 @@ def pinocchio_order_copy(tmp: Path) -> Path:
 def op_counts(spec_path: Path) -> dict[str, int]:
     from modelgen.derive import derive
     from modelgen.spec.load import load_spec
+
     model = derive(load_spec(spec_path))
     return {r.name: r.op_count for r in model.routines if r.name in SPEED_PAIRS}
 
@@ -96,10 +103,15 @@ def op_counts(spec_path: Path) -> dict[str, int]:
 def speed(tmp: Path) -> int:
     spec = pinocchio_order_copy(tmp)
     ours, permuted = op_counts(SPEC), op_counts(spec)
-    print("op counts, file order / Pinocchio order: "
-          + ", ".join(f"{k} {ours[k]} / {permuted[k]}" for k in SPEED_PAIRS))
-    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_c_vs_pinocchio.py"), str(spec)], cwd=ROOT,
-                         capture_output=True, text=True)
+    print(
+        "op counts, file order / Pinocchio order: " + ", ".join(f"{k} {ours[k]} / {permuted[k]}" for k in SPEED_PAIRS)
+    )
+    run = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_c_vs_pinocchio.py"), str(spec)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     print(run.stdout, end="")
     if run.returncode != 0:
         print(run.stderr, file=sys.stderr)
@@ -135,11 +147,15 @@ def main(argv: list[str]) -> int:
             walls.append(wall)
             splits.append(split)
             d, cc, g = (split.get(key, float("nan")) for key in ("derive_s", "compile_s", "verify_s"))
-            print(f"cold build {k + 1}: {wall:5.1f} s  (derive {d:.1f} s, C compile {cc:.1f} s, gate {g:.1f} s)",
-                  flush=True)
+            print(
+                f"cold build {k + 1}: {wall:5.1f} s  (derive {d:.1f} s, C compile {cc:.1f} s, gate {g:.1f} s)",
+                flush=True,
+            )
         best = min(walls)
-        print(f"allegro_hand cold build: best {best:.1f} s, worst {max(walls):.1f} s of {len(walls)} "
-              f"(target < {TARGET_BUILD_S:g} s: {'met' if max(walls) < TARGET_BUILD_S else 'MISSED'})")
+        print(
+            f"allegro_hand cold build: best {best:.1f} s, worst {max(walls):.1f} s of {len(walls)} "
+            f"(target < {TARGET_BUILD_S:g} s: {'met' if max(walls) < TARGET_BUILD_S else 'MISSED'})"
+        )
         big = largest_kernels(Path(tmp) / "out0" / "allegro_hand")
         print("largest kernels (ops): " + ", ".join(f"{n} {o}" for n, o in big))
         if args.no_speed:

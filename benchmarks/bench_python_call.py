@@ -20,10 +20,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))  # for _timing, however the script is started
 
-from _timing import per_call  # noqa: E402
-from modelgen.build import build, import_staged  # noqa: E402
-from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
-from modelgen.spec.load import load_spec  # noqa: E402
+from _timing import per_call
+
+from modelgen.build import build, import_staged
+from modelgen.crosscheck.pinocchio_model import reference_model
+from modelgen.spec.load import load_spec
 
 
 def main(argv: list[str]) -> int:
@@ -44,13 +45,19 @@ def main(argv: list[str]) -> int:
             q, qd, qdd = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n), rng.normal(size=n)
             qp, vp, ap = ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)
             Q, QD, QDD = (rng.uniform(-np.pi, np.pi, (100_000, n)) for _ in range(3))
-            pins = {"M": lambda: pin.crba(m, d, qp), "C": lambda: pin.computeCoriolisMatrix(m, d, qp, vp),
-                    "G": lambda: pin.computeGeneralizedGravity(m, d, qp), "tau": lambda: pin.rnea(m, d, qp, vp, ap)}
+            pins = {
+                "M": lambda: pin.crba(m, d, qp),
+                "C": lambda: pin.computeCoriolisMatrix(m, d, qp, vp),
+                "G": lambda: pin.computeGeneralizedGravity(m, d, qp),
+                "tau": lambda: pin.rnea(m, d, qp, vp, ap),
+            }
             args = {"M": (q,), "C": (q, qd), "G": (q,), "tau": (q, qd, qdd)}
             bargs = {"M": (Q,), "C": (Q, QD), "G": (Q,), "tau": (Q, QD, QDD)}
             print(f"\n{spec.name} (nq = {n}); single call [µs], batch of 100k [M states/s]")
-            print("| kernel | C backend | C, list input | NumPy | Pinocchio (Python) | NumPy / C | Pinocchio / C "
-                  "| C batch | NumPy batch |\n|---|---|---|---|---|---|---|---|---|")
+            print(
+                "| kernel | C backend | C, list input | NumPy | Pinocchio (Python) | NumPy / C | Pinocchio / C "
+                "| C batch | NumPy batch |\n|---|---|---|---|---|---|---|---|---|"
+            )
             for k in ("M", "C", "G", "tau"):
                 fc, fn, a = getattr(c, k), getattr(f, k), args[k]
                 lists = tuple(x.tolist() for x in a)
@@ -60,8 +67,10 @@ def main(argv: list[str]) -> int:
                 t_pin = per_call(pins[k], 20_000)
                 t_cb = per_call(lambda: fc(*bargs[k]), 3) / 100_000
                 t_nb = per_call(lambda: fn(*bargs[k]), 1) / 100_000
-                print(f"| {k} | {t_c * 1e6:.2f} | {t_cl * 1e6:.2f} | {t_np * 1e6:.1f} | {t_pin * 1e6:.2f} | "
-                      f"{t_np / t_c:.0f}× | {t_pin / t_c:.1f}× | {1e-6 / t_cb:.1f} | {1e-6 / t_nb:.2f} |")
+                print(
+                    f"| {k} | {t_c * 1e6:.2f} | {t_cl * 1e6:.2f} | {t_np * 1e6:.1f} | {t_pin * 1e6:.2f} | "
+                    f"{t_np / t_c:.0f}× | {t_pin / t_c:.1f}× | {1e-6 / t_cb:.1f} | {1e-6 / t_nb:.2f} |"
+                )
     return 0
 
 

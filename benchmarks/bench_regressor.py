@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from modelgen.build import build, import_staged  # noqa: E402
-from modelgen.crosscheck.pinocchio_model import reference_model  # noqa: E402
-from modelgen.derive import derive  # noqa: E402
-from modelgen.spec.load import load_spec  # noqa: E402
+from modelgen.build import build, import_staged
+from modelgen.crosscheck.pinocchio_model import reference_model
+from modelgen.derive import derive
+from modelgen.spec.load import load_spec
 
 C_LOOP = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -56,14 +56,22 @@ int main(int argc, char **argv)
     long reps = 64;
     for (;;) {
         double t0 = now();
-        for (long i = 0; i < reps; ++i) { double *s = x + (i % ns) * 4 * n; k(s, s + n, s + 2 * n, s + 3 * n, p, out); sink += out[0]; }
+        for (long i = 0; i < reps; ++i) {
+            double *s = x + (i % ns) * 4 * n;
+            k(s, s + n, s + 2 * n, s + 3 * n, p, out);
+            sink += out[0];
+        }
         if (now() - t0 > 0.04) break;
         reps *= 2;
     }
     double best = 1e300;
     for (int r = 0; r < 5; ++r) {
         double t0 = now();
-        for (long i = 0; i < reps; ++i) { double *s = x + (i % ns) * 4 * n; k(s, s + n, s + 2 * n, s + 3 * n, p, out); sink += out[0]; }
+        for (long i = 0; i < reps; ++i) {
+            double *s = x + (i % ns) * 4 * n;
+            k(s, s + n, s + 2 * n, s + 3 * n, p, out);
+            sink += out[0];
+        }
         double dt = (now() - t0) / reps * 1e9;
         if (dt < best) best = dt;
     }
@@ -75,9 +83,10 @@ int main(int argc, char **argv)
 
 
 def _c_time(folder: Path, spec, routine, tmp: Path) -> float | None:
-    from modelgen.codegen import c_runtime
     from modelgen.build import compile_package
+    from modelgen.codegen import c_runtime
     from modelgen.codegen.c_printer import c_identifier
+
     ok, note = compile_package(folder, spec.name)
     if not ok:
         print(f"  C backend not available: {note}")
@@ -85,14 +94,28 @@ def _c_time(folder: Path, spec, routine, tmp: Path) -> float | None:
     lib = folder / c_runtime.library_name(folder, spec.name)
     src, exe = tmp / "loop.c", tmp / "loop"
     src.write_text(C_LOOP)
-    subprocess.run(["cc", *[f for f in c_runtime.CFLAGS if f not in ("-shared", "-fPIC")], "-o", str(exe), str(src),
-                    "-ldl"], check=True)
+    subprocess.run(
+        ["cc", *[f for f in c_runtime.CFLAGS if f not in ("-shared", "-fPIC")], "-o", str(exe), str(src), "-ldl"],
+        check=True,
+    )
     n, n_p = spec_n(routine)
     rng = np.random.default_rng(0)
     data = " ".join(repr(float(v)) for v in rng.uniform(-np.pi, np.pi, 64 * 4 * n))
     data += " " + " ".join(repr(float(v)) for v in spec.parameters.values())
-    out = subprocess.run([str(exe), str(lib), f"{c_identifier(spec.name)}_{routine.name}", str(n), str(n_p),
-                          str(routine.outputs[0].size)], input=data, capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [
+            str(exe),
+            str(lib),
+            f"{c_identifier(spec.name)}_{routine.name}",
+            str(n),
+            str(n_p),
+            str(routine.outputs[0].size),
+        ],
+        input=data,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return float(out.stdout)
 
 
@@ -102,15 +125,17 @@ def spec_n(routine) -> tuple[int, int]:
 
 def _pin_cpp(spec, model, tmp: Path) -> float | None:
     import bench_c_vs_pinocchio as bc
+
     exe = bc.harness()
     data = tmp / f"{spec.name}.txt"
     bc.export(spec, model, data)
     lines = data.read_text().splitlines()
     # drop the kernel list the export wrote (time Pinocchio only); keep everything before it
-    body = lines[:_kernel_section(lines)]
+    body = lines[: _kernel_section(lines)]
     data.write_text("\n".join(body + ["0"]) + "\n")
     from modelgen.codegen import c_runtime
     from modelgen.codegen.c_printer import c_identifier
+
     folder = tmp / spec.name
     lib = folder / c_runtime.library_name(folder, spec.name)
     out = subprocess.run([str(exe), str(data), str(lib), c_identifier(spec.name)], capture_output=True, text=True)
@@ -137,8 +162,10 @@ def main(argv: list[str]) -> int:
         model = derive(spec)
         t_derive = time.perf_counter() - t0
         r = {x.name: x for x in model.routines}
-        print(f"\n{spec.name} (nq = {model.tree.nq}): whole model derived in {t_derive:.2f} s "
-              f"({len(model.routines)} kernels)")
+        print(
+            f"\n{spec.name} (nq = {model.tree.nq}): whole model derived in {t_derive:.2f} s "
+            f"({len(model.routines)} kernels)"
+        )
         print("| kernel | shape | ops |\n|---|---|---|")
         for k in ("Yd", "Yd_base", "Yg", "tau"):
             if k in r:
@@ -169,16 +196,20 @@ def main(argv: list[str]) -> int:
             t = time.perf_counter()
             pkg.Yd(*X)
             t_batch = (time.perf_counter() - t) / 10000 * 1e6
-            print(f"NumPy Yd one call {t_np:.1f} µs, batched {t_batch:.2f} µs/state; Pinocchio from Python "
-                  f"{t_pin_py:.1f} µs/call (call overhead included on both sides)")
+            print(
+                f"NumPy Yd one call {t_np:.1f} µs, batched {t_batch:.2f} µs/state; Pinocchio from Python "
+                f"{t_pin_py:.1f} µs/call (call overhead included on both sides)"
+            )
             c_ns = _c_time(tmp / spec.name, spec, r["Yd"], tmp)
             pin_ns = _pin_cpp(spec, model, tmp) if cpp and c_ns is not None else None
             if c_ns is not None:
                 line = f"compiled: our C Yd {c_ns:.0f} ns/call"
                 if pin_ns is not None:
-                    line += (f"; Pinocchio computeJointTorqueRegressor {pin_ns:.0f} ns/call; ratio "
-                             f"Pinocchio/ours {pin_ns / c_ns:.2f}× (target > 1: "
-                             f"{'met' if pin_ns > c_ns else 'MISSED'})")
+                    line += (
+                        f"; Pinocchio computeJointTorqueRegressor {pin_ns:.0f} ns/call; ratio "
+                        f"Pinocchio/ours {pin_ns / c_ns:.2f}× (target > 1: "
+                        f"{'met' if pin_ns > c_ns else 'MISSED'})"
+                    )
                 print(line)
     return 0
 

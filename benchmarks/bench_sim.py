@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere
-from generated import seed000_finger as f, seed003_planar_arm as arm  # noqa: E402
-from runtime.sim import MultiRigidPlant, Reference, RigidPlant, Simulator  # noqa: E402
-from runtime.sim.backend import select_backend  # noqa: E402
+from generated import seed000_finger as f
+from generated import seed003_planar_arm as arm
+from runtime.sim import MultiRigidPlant, Reference, RigidPlant, Simulator
+from runtime.sim.backend import select_backend
 
 REPEAT = 5
 BACKENDS = ("numpy", "c")
@@ -51,25 +52,40 @@ def timed(sim, T=1.0, repeat=REPEAT):
 def rows(name, unit_deg_digits, mk, cases):
     _, ref_log = timed(mk("rk4", 1e-5, "c"), repeat=1)
     print(name)
-    print(f"  {'integrator':14s} {'h':>6s}  {'numpy [s]':>9s}  {'C [s]':>7s}  {'C × real time':>13s}  {'NumPy/C':>7s}"
-          f"  {'max err vs ref [deg]':>20s}  {'|C − NumPy| [deg]':>17s}")
+    print(
+        f"  {'integrator':14s} {'h':>6s}  {'numpy [s]':>9s}  {'C [s]':>7s}  {'C × real time':>13s}  {'NumPy/C':>7s}"
+        f"  {'max err vs ref [deg]':>20s}  {'|C − NumPy| [deg]':>17s}"
+    )
     for integ, dt in cases:
         w, logs = {}, {}
         for b in BACKENDS:
             w[b], logs[b] = timed(mk(integ, dt, b))
         err = np.rad2deg(np.max(np.abs(logs["c"].x - ref_log.x)))
         diff = np.rad2deg(np.max(np.abs(logs["c"].x - logs["numpy"].x)))
-        print(f"  {integ:14s} {dt:6.0e}  {w['numpy']:9.3f}  {w['c']:7.3f}  {1 / w['c']:12.1f}x  {w['numpy'] / w['c']:6.1f}x"
-              f"  {err:20.{unit_deg_digits}f}  {diff:17.1e}")
+        print(
+            f"  {integ:14s} {dt:6.0e}  {w['numpy']:9.3f}  {w['c']:7.3f}  {1 / w['c']:12.1f}x  "
+            f"{w['numpy'] / w['c']:6.1f}x"
+            f"  {err:20.{unit_deg_digits}f}  {diff:17.1e}"
+        )
 
 
 def finger():
     target = f.ACTUATION @ np.array([0.1, 0.3, 0.2])
     ref = lambda t: Reference(target * min(t / 0.3, 1.0), 0 * target, 0 * target)
-    mk = lambda integ, dt, b: Simulator(RigidPlant(f, space="drive", backend=b), PD(1.0, 0.01), reference=ref,
-                                        dt=dt, control_period=1e-3, integrator=integ)
-    rows("seed000_finger, drive space, friction, 1 kHz PD, 1 s simulated:", 4, mk,
-         (("rk4", 1e-3), ("rk4", 5e-4), ("semi_implicit", 1e-3), ("semi_implicit", 5e-4)))
+    mk = lambda integ, dt, b: Simulator(
+        RigidPlant(f, space="drive", backend=b),
+        PD(1.0, 0.01),
+        reference=ref,
+        dt=dt,
+        control_period=1e-3,
+        integrator=integ,
+    )
+    rows(
+        "seed000_finger, drive space, friction, 1 kHz PD, 1 s simulated:",
+        4,
+        mk,
+        (("rk4", 1e-3), ("rk4", 5e-4), ("semi_implicit", 1e-3), ("semi_implicit", 5e-4)),
+    )
 
 
 def four_arms():
@@ -77,8 +93,14 @@ def four_arms():
     bases = np.array([[-3.41, -2.41, 0], [-3.15, 1.44, 0], [3, 1.48, 0], [3.26, -2.45, 0]])
     q0 = np.tile([0.5, 1.0], (4, 1))
     ref = lambda t: Reference(q0 + 0.2 * (1 - np.exp(-t)), np.zeros((4, 2)), np.zeros((4, 2)))
-    mk = lambda integ, dt, b: Simulator(MultiRigidPlant(arm, P, bases=bases, q0=q0, backend=b), PD(200.0, 50.0),
-                                        reference=ref, dt=dt, control_period=1e-3, integrator=integ)
+    mk = lambda integ, dt, b: Simulator(
+        MultiRigidPlant(arm, P, bases=bases, q0=q0, backend=b),
+        PD(200.0, 50.0),
+        reference=ref,
+        dt=dt,
+        control_period=1e-3,
+        integrator=integ,
+    )
     rows("seed003 scene, 4 planar arms, 1 kHz PD, 1 s simulated:", 5, mk, (("rk4", 1e-3), ("semi_implicit", 1e-3)))
 
 
@@ -86,11 +108,17 @@ def energy():
     q0, qd0 = np.array([0.3, 0.1, -0.2, -0.4]), np.array([-0.5, 0.2, 0.3, 0.6])
     print("seed000_finger RK4 1 ms, 10 s, no friction, no input (total energy from the generated kernels):")
     for b in BACKENDS:
-        w, log = timed(Simulator(RigidPlant(f, friction=None, q0=q0, qd0=qd0, backend=b), dt=1e-3,
-                                 control_period=0.1), 10.0, repeat=1)
+        w, log = timed(
+            Simulator(RigidPlant(f, friction=None, q0=q0, qd0=qd0, backend=b), dt=1e-3, control_period=0.1),
+            10.0,
+            repeat=1,
+        )
         K = f.kinetic_energy(log.x, log.v)
         E = K + f.potential_energy(log.x)
-        print(f"  {b:5s}: wall {w:.2f} s; max |E − E0| / max(|E0|, K0) = {np.max(np.abs(E - E[0])) / max(abs(E[0]), K[0]):.1e}")
+        print(
+            f"  {b:5s}: wall {w:.2f} s; max |E − E0| / max(|E0|, K0) = "
+            f"{np.max(np.abs(E - E[0])) / max(abs(E[0]), K[0]):.1e}"
+        )
 
 
 if __name__ == "__main__":

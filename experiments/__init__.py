@@ -48,11 +48,15 @@ def run_experiment(name: str, out: Path, progress=print) -> dict:
     dict
         The JSON-able result.
     """
-    from modelgen.errors import ModelgenError
     from experiments.report import write_report
+    from modelgen.errors import ModelgenError
+
     if name not in MODULES:
         from modelgen.errors import did_you_mean
-        raise ModelgenError(f"unknown experiment '{name}'{did_you_mean(name, MODULES)}; known: {', '.join(names()) or 'none'}")
+
+        raise ModelgenError(
+            f"unknown experiment '{name}'{did_you_mean(name, MODULES)}; known: {', '.join(names()) or 'none'}"
+        )
     module = importlib.import_module(f"experiments.{MODULES[name]}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from generated import seed003_planar_arm as ARM
 from experiments.report import pyplot, save_figure
+from generated import seed003_planar_arm as ARM
 from runtime.controllers.astc import AJSC, AJTC, ASTC
 from runtime.controllers.trajectories import circle, exponential_approach
 from runtime.sim.api import Reference
@@ -29,7 +29,7 @@ from runtime.sim.plants import MultiRigidPlant
 from runtime.sim.simulator import SimulationDiverged, Simulator
 
 NAME = "astc-arms"
-MODEL = ARM                      # the generated package (replaceable for a scratch build)
+MODEL = ARM  # the generated package (replaceable for a scratch build)
 PERIOD = 5e-3
 T_ARMS, T_CIRCLE, TRANSIENT = 10.0, 4 * np.pi, 5.0
 BASES = np.array([(-3.41, -2.41), (-3.15, 1.44), (3.0, 1.48), (3.26, -2.45)])
@@ -39,11 +39,11 @@ CENTERS, RADIUS = np.array([(2.3, 0.4), (4.25, 0.4)]), 0.1
 CIRCLE_BASES = np.array([(2.3, 0.0), (4.25, 0.15)])
 GAINS = dict(Lam=3.0, beta=2.0, K_v=1000.0, K_p=1000.0, K_eps=1000.0, L_k=0.05, L_d=10.0, k_bounds=(0.1, 1.5))
 PRINTED_GAINS = dict(Lam=3.0, beta=2.0, K_v=50.0, K_p=50.0, K_eps=110.0, L_k=0.05, L_d=0.5, k_bounds=(0.1, 1.5))
-K_EST = ([1.0, 1.0], [0.5, 0.5])        # paper: θ̂^k(0) of robots 1 and 2 (repeated for 3, 4)
-D_EST = (1.0, 0.5)                      # paper: θ̂^d(0) = 1 (robot 1), 0.5 (robot 2), all entries
-AJSC_K = [0.5, 0.5]                     # paper: r_10 = r_20 = 0.5 m
-MARGIN = 0.02                           # reachability margin [m]
-PROJ_LK = (0.2, 0.25, 0.4)                 # larger kinematic adaptation gains for the projection study
+K_EST = ([1.0, 1.0], [0.5, 0.5])  # paper: θ̂^k(0) of robots 1 and 2 (repeated for 3, 4)
+D_EST = (1.0, 0.5)  # paper: θ̂^d(0) = 1 (robot 1), 0.5 (robot 2), all entries
+AJSC_K = [0.5, 0.5]  # paper: r_10 = r_20 = 0.5 m
+MARGIN = 0.02  # reachability margin [m]
+PROJ_LK = (0.2, 0.25, 0.4)  # larger kinematic adaptation gains for the projection study
 
 
 def reachability(bases, refs, p, t_end, n=400):
@@ -76,8 +76,14 @@ def reachability(bases, refs, p, t_end, n=400):
         d = np.array([np.linalg.norm(ref(t).pos - b) for t in ts])
         r1, r2 = p[i][0], p[i][1]
         if d.max() > r1 + r2 - MARGIN or d.min() < abs(r1 - r2) + MARGIN:
-            msgs.append((i, f"robot {i + 1}: desired path is {d.min():.3f}..{d.max():.3f} m from base ({b[0]:g}, {b[1]:g}); "
-                        f"reachable {abs(r1 - r2) + MARGIN:.3f}..{r1 + r2 - MARGIN:.3f} m (r1 + r2 = {r1 + r2:g} m): infeasible"))
+            msgs.append(
+                (
+                    i,
+                    f"robot {i + 1}: desired path is {d.min():.3f}..{d.max():.3f} m from base ({b[0]:g}, {b[1]:g}); "
+                    f"reachable {abs(r1 - r2) + MARGIN:.3f}..{r1 + r2 - MARGIN:.3f} m (r1 + r2 = {r1 + r2:g} m): "
+                    "infeasible",
+                )
+            )
     return msgs
 
 
@@ -125,6 +131,7 @@ def _stack(refs):
     def ref(t):
         rs = [r(t) for r in refs]
         return Reference(np.array([r.pos for r in rs]), np.array([r.vel for r in rs]), np.array([r.acc for r in rs]))
+
     return ref
 
 
@@ -174,17 +181,21 @@ def simulate(kind, P, bases, refs, t_end, gains=GAINS, transient=TRANSIENT):
     X = np.asarray(MODEL.fk(q, P[None, :, :]))[..., :2, 3] + bases
     R = np.array([ref(t).pos for t in log.t])
     dx = X - R
-    eps = np.linalg.norm(ASTC.sync_errors(dx), axis=2)               # |ε_i| (N, k)
+    eps = np.linalg.norm(ASTC.sync_errors(dx), axis=2)  # |ε_i| (N, k)
     pos = np.linalg.norm(dx, axis=2)
     tr, last = log.t <= transient, log.t >= log.t[-1] - 1.0
     th_k = np.array(ctrl.theta_k)
-    met = {"sync_peak_m": float(eps[tr].max()), "sync_rms_m": float(np.sqrt(np.mean(eps[tr] ** 2))),
-           "pos_rms_m": float(np.sqrt(np.mean(pos**2))),
-           "pos_final_m": float(np.sqrt(np.mean(pos[last] ** 2, axis=0)).max()),
-           "tau_peak_Nm": float(np.abs(log.u).max()),
-           "theta_k_min_m": float(th_k.min()), "theta_k_max_m": float(th_k.max()),
-           "theta_d_absmax": float(np.abs(np.array(ctrl.theta_d)).max()),
-           "theta_k_final_err_m": float(np.abs(th_k[-1] - np.asarray(MODEL.theta_k(P))).max())}
+    met = {
+        "sync_peak_m": float(eps[tr].max()),
+        "sync_rms_m": float(np.sqrt(np.mean(eps[tr] ** 2))),
+        "pos_rms_m": float(np.sqrt(np.mean(pos**2))),
+        "pos_final_m": float(np.sqrt(np.mean(pos[last] ** 2, axis=0)).max()),
+        "tau_peak_Nm": float(np.abs(log.u).max()),
+        "theta_k_min_m": float(th_k.min()),
+        "theta_k_max_m": float(th_k.max()),
+        "theta_d_absmax": float(np.abs(np.array(ctrl.theta_d)).max()),
+        "theta_k_final_err_m": float(np.abs(th_k[-1] - np.asarray(MODEL.theta_k(P))).max()),
+    }
     return met, {"t": log.t, "eps": eps, "pos": pos, "u": log.u, "theta_k": th_k, "X": X, "R": R}
 
 
@@ -219,10 +230,17 @@ def run(out: Path, progress=print) -> dict:
     bases[bad] = 2 * X0[bad] - BASES[bad]
     left = reachability(bases, refs, P4, T_ARMS)
     if left:
-        raise RuntimeError("astc-arms: tasks still infeasible after mirroring the bases: " + "; ".join(m for _, m in left))
-    notes.append("Reachability check on the printed bases: " + ("; ".join(m for _, m in problems) or "all feasible") + ". Resolved "
-                 "by mirroring those bases about their start points: " + ", ".join(
-                     f"robot {i + 1} base ({bases[i][0]:.2f}, {bases[i][1]:.2f}) m" for i in bad) + ".")
+        raise RuntimeError(
+            "astc-arms: tasks still infeasible after mirroring the bases: " + "; ".join(m for _, m in left)
+        )
+    notes.append(
+        "Reachability check on the printed bases: "
+        + ("; ".join(m for _, m in problems) or "all feasible")
+        + ". Resolved "
+        "by mirroring those bases about their start points: "
+        + ", ".join(f"robot {i + 1} base ({bases[i][0]:.2f}, {bases[i][1]:.2f}) m" for i in bad)
+        + "."
+    )
     methods, series = {}, {}
     for kind in ("ASTC", "AJTC", "AJSC"):
         met, ser = simulate(kind, P4, bases, refs, T_ARMS)
@@ -234,11 +252,16 @@ def run(out: Path, progress=print) -> dict:
     proj = {}
     for lk in PROJ_LK:
         for label, kb in (("projected", GAINS["k_bounds"]), ("no projection", None)):
-            proj[f"L_k={lk}, {label}"] = simulate("ASTC", P4, bases, refs, T_ARMS, gains=dict(GAINS, L_k=lk, k_bounds=kb))[0]
+            proj[f"L_k={lk}, {label}"] = simulate(
+                "ASTC", P4, bases, refs, T_ARMS, gains=dict(GAINS, L_k=lk, k_bounds=kb)
+            )[0]
     progress("  projection study done")
     # ablation: which of the two synchronization terms gives ASTC its advantage (≈0 stands for 0: ASTC needs > 0)
     ablation = {"ASTC": methods["ASTC"], "AJTC": methods["AJTC"]}
-    for label, over in (("ASTC, beta≈0 (K_eps only)", dict(beta=1e-9)), ("ASTC, K_eps≈0 (beta only)", dict(K_eps=1e-9))):
+    for label, over in (
+        ("ASTC, beta≈0 (K_eps only)", dict(beta=1e-9)),
+        ("ASTC, K_eps≈0 (beta only)", dict(K_eps=1e-9)),
+    ):
         ablation[label] = simulate("ASTC", P4, bases, refs, T_ARMS, gains=dict(GAINS, **over))[0]
     progress("  ablation done")
     printed, _ = simulate("ASTC", P4, bases, refs, T_ARMS, gains=PRINTED_GAINS)
@@ -261,42 +284,67 @@ def run(out: Path, progress=print) -> dict:
         "Equations (11)–(26) reconstructed (runtime/controllers/astc.py docstring): τ = Y^d θ̂^d − Ĵᵀ(K_v r̂^x + K_p e) "
         "− Ĵᵀ K_ε(ε_i − ε_{i−1}), θ̂̇^k = L_k Y^kᵀ(K_p e + K_ε(ε_i − ε_{i−1})), θ̂̇^d = −L_d Y^dᵀ s; the Lyapunov "
         "derivative then has the form of the paper's (32). Y^d (generated Yd_base, 6 base parameters "
-        f"{', '.join(MODEL.THETA_BASE_NAMES)}) depends on r1, so it is evaluated at the estimated θ̂^k (Cheah et al. 2006); "
+        f"{', '.join(MODEL.THETA_BASE_NAMES)}) depends on r1, so it is evaluated at the estimated θ̂^k (Cheah et al. "
+        "2006); "
         "the paper's θ̂^d(0) = 1 / 0.5 entries are applied to these 6 base parameters (a different parameter set).",
         _gravity_note(),
         f"Gains used: {GAINS}. With the printed ones (K_v = 50, K_ε = 110, L_d = 0.5; K_p = 50 assumed, not printed) "
         "and j = 5 kg·m² the loop is slow: "
-        + (f"ASTC final error {printed['pos_final_m']:.2e} m, sync peak {printed['sync_peak_m']:.4f} m." if "diverged" not in printed
-           else f"ASTC diverged ({printed['diverged'][:80]})."),
+        + (
+            f"ASTC final error {printed['pos_final_m']:.2e} m, sync peak {printed['sync_peak_m']:.4f} m."
+            if "diverged" not in printed
+            else f"ASTC diverged ({printed['diverged'][:80]})."
+        ),
         f"Four arms: transient (t ≤ {TRANSIENT:g} s) sync peak ASTC {m['ASTC']['sync_peak_m']:.4f} m vs AJTC "
-        f"{m['AJTC']['sync_peak_m']:.4f} m, RMS {m['ASTC']['sync_rms_m']:.4f} vs {m['AJTC']['sync_rms_m']:.4f} m; final "
-        f"errors ASTC {m['ASTC']['pos_final_m']:.1e}, AJTC {m['AJTC']['pos_final_m']:.1e}, AJSC {m['AJSC']['pos_final_m']:.1e} m.",
-        f"AJSC vs ASTC on the four arms: sync peak {m['AJSC']['sync_peak_m']:.4f} vs {m['ASTC']['sync_peak_m']:.4f} m, peak "
+        f"{m['AJTC']['sync_peak_m']:.4f} m, RMS {m['ASTC']['sync_rms_m']:.4f} vs {m['AJTC']['sync_rms_m']:.4f} m; "
+        "final "
+        f"errors ASTC {m['ASTC']['pos_final_m']:.1e}, AJTC {m['AJTC']['pos_final_m']:.1e}, AJSC "
+        f"{m['AJSC']['pos_final_m']:.1e} m.",
+        f"AJSC vs ASTC on the four arms: sync peak {m['AJSC']['sync_peak_m']:.4f} vs {m['ASTC']['sync_peak_m']:.4f} m, "
+        "peak "
         f"input {m['AJSC']['tau_peak_Nm']:.0f} vs {m['ASTC']['tau_peak_Nm']:.0f} N·m"
-        + (": AJSC is better here, because its fixed r̂ = 0.5 m is closer to the true 0.3 m than ASTC's initial 1.0 m "
-           "(robots 1, 3); the paper's claim that AJSC needs much larger inputs does not hold in this simulation."
-           if m["AJSC"]["sync_peak_m"] < m["ASTC"]["sync_peak_m"] else "."),
-        f"Projection of θ̂^k onto the box {GAINS['k_bounds']} m, larger L_k: " + "; ".join(
-            f"{k}: " + (f"diverged ({v['diverged'][:60]})" if "diverged" in v else
-                        f"sync peak {v['sync_peak_m']:.4f} m, final {v['pos_final_m']:.1e} m, peak input "
-                        f"{v['tau_peak_Nm']:.0f} N·m, θ̂^k in [{v['theta_k_min_m']:.3f}, {v['theta_k_max_m']:.3f}] m")
-            for k, v in proj.items()) + f". At the L_k = {GAINS['L_k']} used the box is "
+        + (
+            ": AJSC is better here, because its fixed r̂ = 0.5 m is closer to the true 0.3 m than ASTC's initial 1.0 m "
+            "(robots 1, 3); the paper's claim that AJSC needs much larger inputs does not hold in this simulation."
+            if m["AJSC"]["sync_peak_m"] < m["ASTC"]["sync_peak_m"]
+            else "."
+        ),
+        f"Projection of θ̂^k onto the box {GAINS['k_bounds']} m, larger L_k: "
+        + "; ".join(
+            f"{k}: "
+            + (
+                f"diverged ({v['diverged'][:60]})"
+                if "diverged" in v
+                else f"sync peak {v['sync_peak_m']:.4f} m, final {v['pos_final_m']:.1e} m, peak input "
+                f"{v['tau_peak_Nm']:.0f} N·m, θ̂^k in [{v['theta_k_min_m']:.3f}, {v['theta_k_max_m']:.3f}] m"
+            )
+            for k, v in proj.items()
+        )
+        + f". At the L_k = {GAINS['L_k']} used the box is "
         + ("reached" if m["ASTC"]["theta_k_min_m"] <= GAINS["k_bounds"][0] + 1e-12 else "not reached")
         + f" on the four arms (θ̂^k in [{m['ASTC']['theta_k_min_m']:.3f}, {m['ASTC']['theta_k_max_m']:.3f}] m) and "
         + ("reached" if c["ASTC"]["theta_k_min_m"] <= GAINS["k_bounds"][0] + 1e-12 else "not reached")
-        + f" on the circles ([{c['ASTC']['theta_k_min_m']:.3f}, {c['ASTC']['theta_k_max_m']:.3f}] m). Where a run diverges "
+        + f" on the circles ([{c['ASTC']['theta_k_min_m']:.3f}, {c['ASTC']['theta_k_max_m']:.3f}] m). Where a run "
+        "diverges "
         "with the projection as well, the cause is not a zero crossing of θ̂^k (not examined further).",
-        "Ablation of the synchronization terms (four arms, transient sync peak / RMS): " + "; ".join(
+        "Ablation of the synchronization terms (four arms, transient sync peak / RMS): "
+        + "; ".join(
             f"{k} " + ("diverged" if "diverged" in v else f"{v['sync_peak_m']:.4f} / {v['sync_rms_m']:.4f} m")
-            for k, v in ablation.items()) + ". " + _ablation_note(ablation),
-        f"Circles: sync peak (first lap) ASTC {c['ASTC']['sync_peak_m']:.4f}, AJTC {c['AJTC']['sync_peak_m']:.4f}, AJSC "
+            for k, v in ablation.items()
+        )
+        + ". "
+        + _ablation_note(ablation),
+        f"Circles: sync peak (first lap) ASTC {c['ASTC']['sync_peak_m']:.4f}, AJTC {c['AJTC']['sync_peak_m']:.4f}, "
+        "AJSC "
         f"{c['AJSC']['sync_peak_m']:.4f} m; last-second RMS position error ASTC {c['ASTC']['pos_final_m']:.1e}, AJTC "
         f"{c['AJTC']['pos_final_m']:.1e}, AJSC {c['AJSC']['pos_final_m']:.1e} m. Bases chosen: "
-        f"{CIRCLE_BASES.tolist()} m. AJSC keeps the two errors alike (low sync error) but both are large: the fixed Ĵ of AJSC (r̂ = 0.5 m vs 0.3 / 0.2 m) maps the joint reference to a wrong "
+        f"{CIRCLE_BASES.tolist()} m. AJSC keeps the two errors alike (low sync error) but both are large: the fixed Ĵ "
+        "of AJSC (r̂ = 0.5 m vs 0.3 / 0.2 m) maps the joint reference to a wrong "
         "task velocity, which adaptation of θ̂^d cannot correct along a moving trajectory.",
         f"Estimates stay bounded (ASTC): four arms θ̂^k in [{m['ASTC']['theta_k_min_m']:.3f}, "
         f"{m['ASTC']['theta_k_max_m']:.3f}] m, max |θ̂^d| {m['ASTC']['theta_d_absmax']:.2f}; circles θ̂^k in "
-        f"[{c['ASTC']['theta_k_min_m']:.3f}, {c['ASTC']['theta_k_max_m']:.3f}] m, max |θ̂^d| {c['ASTC']['theta_d_absmax']:.2f}. "
+        f"[{c['ASTC']['theta_k_min_m']:.3f}, {c['ASTC']['theta_k_max_m']:.3f}] m, max |θ̂^d| "
+        f"{c['ASTC']['theta_d_absmax']:.2f}. "
         f"Final |θ̂^k − θ^k|: four arms {m['ASTC']['theta_k_final_err_m']:.3f} m (a point-to-point move does not excite "
         f"them; convergence of θ̂ is not required by the theory), circles {c['ASTC']['theta_k_final_err_m']:.3f} m.",
     ]
@@ -304,14 +352,24 @@ def run(out: Path, progress=print) -> dict:
         "summary": "Seed 003 astc-arms: ASTC vs AJTC and AJSC, four arms (point to point) and two circles.",
         "methods": {k: _table(v) for k, v in methods.items()},
         "circles": {k: _table(v) for k, v in circles.items()},
-        "estimates": {f"{task}/{k}": {x: v[x] for x in ("theta_k_min_m", "theta_k_max_m", "theta_d_absmax",
-                                                         "theta_k_final_err_m")}
-                      for task, d in (("four", methods), ("circles", circles)) for k, v in d.items()},
+        "estimates": {
+            f"{task}/{k}": {
+                x: v[x] for x in ("theta_k_min_m", "theta_k_max_m", "theta_d_absmax", "theta_k_final_err_m")
+            }
+            for task, d in (("four", methods), ("circles", circles))
+            for k, v in d.items()
+        },
         "projection": {k: ({"diverged": True} if "diverged" in v else _table(v)) for k, v in proj.items()},
         "ablation": {k: ({"diverged": True} if "diverged" in v else _table(v)) for k, v in ablation.items()},
-        "setup": {"period_s": PERIOD, "t_end_four_s": T_ARMS, "t_end_circles_s": float(T_CIRCLE),
-                  "transient_s": TRANSIENT, "bases_four_m": bases.tolist(), "bases_circles_m": CIRCLE_BASES.tolist(),
-                  "gains": {k: list(v) if isinstance(v, tuple) else v for k, v in GAINS.items()}},
+        "setup": {
+            "period_s": PERIOD,
+            "t_end_four_s": T_ARMS,
+            "t_end_circles_s": float(T_CIRCLE),
+            "transient_s": TRANSIENT,
+            "bases_four_m": bases.tolist(),
+            "bases_circles_m": CIRCLE_BASES.tolist(),
+            "gains": {k: list(v) if isinstance(v, tuple) else v for k, v in GAINS.items()},
+        },
         "notes": notes,
         "figures": figures,
     }
@@ -327,9 +385,11 @@ def _gravity_note() -> str:
     G1 = float(np.asarray(MODEL.G(q))[0])
     right = g * ((m1 + m2) * r1 * np.cos(q[0]) + m2 * r2 * np.cos(q[0] + q[1]))
     printed = g * ((m1 + m2) * r1 * np.cos(q[1]) + m2 * r2 * np.cos(q[0] + q[1]))
-    return (f"Gravity γ1: at q = (0.4, 0.9) rad the generated G1 = {G1:.4f} N·m equals g γ1 with cos(q1) ({right:.4f}); "
-            f"the printed cos(q2) would give {printed:.4f} (not a gradient of P = g[(m1+m2) r1 s1 + m2 r2 s12]). "
-            f"Yd_base changes by up to {dep:.3f} when r1 is doubled: the regressor depends on the unknown lengths.")
+    return (
+        f"Gravity γ1: at q = (0.4, 0.9) rad the generated G1 = {G1:.4f} N·m equals g γ1 with cos(q1) ({right:.4f}); "
+        f"the printed cos(q2) would give {printed:.4f} (not a gradient of P = g[(m1+m2) r1 s1 + m2 r2 s12]). "
+        f"Yd_base changes by up to {dep:.3f} when r1 is doubled: the regressor depends on the unknown lengths."
+    )
 
 
 def _ablation_note(ab: dict) -> str:
@@ -339,8 +399,10 @@ def _ablation_note(ab: dict) -> str:
     except KeyError:
         return "An ablation run diverged."
     gain = lambda x: (none - x) / max(none - full, 1e-300)
-    return (f"Share of ASTC's RMS sync reduction over AJTC reached by β alone: {gain(b_only):.0%}, by K_ε alone: "
-            f"{gain(k_only):.0%}.")
+    return (
+        f"Share of ASTC's RMS sync reduction over AJTC reached by β alone: {gain(b_only):.0%}, by K_ε alone: "
+        f"{gain(k_only):.0%}."
+    )
 
 
 def _plots(out: Path, series: dict, name: str, xy: bool = False) -> list:

@@ -36,26 +36,45 @@ AMP, FREQ, T_TRACK, T_EVAL = 0.4, 0.8, 6.0, 3.0
 K_D, D_D = 0.5, 0.01
 K_X, D_X = 1300.0, 8.0
 EKF_Q = [1e-10, 1e-6, 1e-6, 1e-12, 1e-11]
-ENC = 2 * np.pi / 2 ** 16
+ENC = 2 * np.pi / 2**16
 
 
 def _model():
     from generated import seed001_elastic_finger as f
+
     return f
 
 
 def _sensors():
     from runtime.sim.sensors import ForceSensor, Sensors
-    return Sensors(extra={"theta": ForceSensor(resolution=ENC), "tau_sensor": ForceSensor(noise_std=1e-4),
-                          "force": ForceSensor(noise_std=0.02)})
+
+    return Sensors(
+        extra={
+            "theta": ForceSensor(resolution=ENC),
+            "tau_sensor": ForceSensor(noise_std=1e-4),
+            "force": ForceSensor(noise_std=0.02),
+        }
+    )
 
 
 def _observer(f, sign="smooth", gain=1.0, x0=None):
     from runtime.controllers.ekf_friction import FrictionObserverBank
+
     K, Jm, Bm = np.asarray(f.elastic_params()).T
     observe = np.asarray(f.motor_friction_params())[:, 1] > 0
-    return FrictionObserverBank(inertia=Jm, damping=Bm, period=TC, Q=EKF_Q, R=[ENC ** 2 / 12 + 1e-12, 1e-8],
-                                smoothing=0.02, freeze_below=0.1, sign=sign, observe=observe, gain=gain, x0=x0)
+    return FrictionObserverBank(
+        inertia=Jm,
+        damping=Bm,
+        period=TC,
+        Q=EKF_Q,
+        R=[ENC**2 / 12 + 1e-12, 1e-8],
+        smoothing=0.02,
+        freeze_below=0.1,
+        sign=sign,
+        observe=observe,
+        gain=gain,
+        x0=x0,
+    )
 
 
 def _learned_observer(f, est, theta0):
@@ -69,13 +88,15 @@ def _learned_observer(f, est, theta0):
 def _run(f, controller, reference, duration, q0, contact=None, record=None):
     from runtime.sim.simulator import Simulator
     from runtime.sim.transmissions import ElasticPlant
+
     K = np.asarray(f.elastic_params())[:, 0]
     A = np.asarray(f.ACTUATION)
     th0 = A @ q0 + f.G_drive(A @ q0) / K
     plant = ElasticPlant(f, q0=q0, theta0=th0, contact=contact)
     ctrl = controller if record is None else _Recorder(controller, record)
-    sim = Simulator(plant, ctrl, reference=reference, dt=DT, control_period=TC,
-                    integrator="semi_implicit", sensors=_sensors())
+    sim = Simulator(
+        plant, ctrl, reference=reference, dt=DT, control_period=TC, integrator="semi_implicit", sensors=_sensors()
+    )
     return sim.run(duration)
 
 
@@ -97,9 +118,9 @@ class _Recorder:
 
 def _pitch_reference(t):
     from runtime.sim.api import Reference
+
     w = 2 * np.pi * FREQ
-    return Reference(Q0 + np.array([0, AMP * np.sin(w * t), 0]), np.array([0, AMP * w * np.cos(w * t), 0]),
-                     np.zeros(3))
+    return Reference(Q0 + np.array([0, AMP * np.sin(w * t), 0]), np.array([0, AMP * w * np.cos(w * t), 0]), np.zeros(3))
 
 
 def tracking(f, progress):
@@ -118,9 +139,13 @@ def tracking(f, progress):
         (metrics per case, logs per case, observer estimates (K, n, 2)).
     """
     from runtime.controllers.impedance import JointImpedance
+
     out, logs, hist = {}, {}, []
-    cases = [("without_friction_comp", None, None), ("with_friction_comp", "smooth", 1.0),
-             ("hard_sign_comp", "hard", 1.0)]
+    cases = [
+        ("without_friction_comp", None, None),
+        ("with_friction_comp", "smooth", 1.0),
+        ("hard_sign_comp", "hard", 1.0),
+    ]
     for name, sign, gain in cases:
         obs = None if sign is None else _observer(f, sign, gain)
         c = JointImpedance(model=f, K_q=K_D, D_q=D_D, friction=obs)
@@ -128,10 +153,12 @@ def tracking(f, progress):
         log = _run(f, c, _pitch_reference, T_TRACK, Q0, record=store if obs is not None else None)
         qd = np.array([_pitch_reference(t).pos for t in log.t])
         e = (log.x[:, :3] - qd)[log.t >= T_EVAL]
-        out[name] = {"max_err_deg": float(np.degrees(np.abs(e).max())),
-                     "rms_err_deg": float(np.degrees(np.sqrt(np.mean(e[:, 1] ** 2)))),
-                     "max_err_pitch_deg": float(np.degrees(np.abs(e[:, 1]).max())),
-                     "max_err_yaw_deg": float(np.degrees(np.abs(e[:, 0]).max()))}
+        out[name] = {
+            "max_err_deg": float(np.degrees(np.abs(e).max())),
+            "rms_err_deg": float(np.degrees(np.sqrt(np.mean(e[:, 1] ** 2)))),
+            "max_err_pitch_deg": float(np.degrees(np.abs(e[:, 1]).max())),
+            "max_err_yaw_deg": float(np.degrees(np.abs(e[:, 0]).max())),
+        }
         logs[name] = log
         progress(f"  tracking {name}: max {out[name]['max_err_deg']:.3f} deg")
     return out, logs, np.array(hist)
@@ -161,10 +188,15 @@ def ekf_summary(f, hist, t):
     rel = np.maximum(np.abs(est[..., 0] - b_true) / b_true, np.abs(est[..., 1] - c_true) / c_true).max(axis=1)
     bad = np.nonzero(rel > 0.10)[0]
     conv = float(t[bad[-1] + 1]) if len(bad) and bad[-1] + 1 < len(t) else (0.0 if not len(bad) else float("nan"))
-    return {"b_true": b_true.tolist(), "b_est": est[-1, :, 0].tolist(), "c_true": c_true.tolist(),
-            "c_est": est[-1, :, 1].tolist(), "converge_s": conv,
-            "excitation": f"pitch sinusoid {AMP} rad at {FREQ} Hz: motor speeds up to "
-                          f"{AMP * 2 * np.pi * FREQ:.2f} rad/s of both signs (>> smoothing 0.02 rad/s)"}
+    return {
+        "b_true": b_true.tolist(),
+        "b_est": est[-1, :, 0].tolist(),
+        "c_true": c_true.tolist(),
+        "c_est": est[-1, :, 1].tolist(),
+        "converge_s": conv,
+        "excitation": f"pitch sinusoid {AMP} rad at {FREQ} Hz: motor speeds up to "
+        f"{AMP * 2 * np.pi * FREQ:.2f} rad/s of both signs (>> smoothing 0.02 rad/s)",
+    }
 
 
 def cartesian(f, ekf_x0, progress):
@@ -187,12 +219,13 @@ def cartesian(f, ekf_x0, progress):
     from runtime.controllers.impedance import CartesianImpedance, series_stiffness
     from runtime.sim.api import Reference
     from runtime.sim.contact import Contact
+
     q0 = np.array([0.0, 0.35, 0.6])
     A = np.asarray(f.ACTUATION)
     K = np.asarray(f.elastic_params())[:, 0]
     x0 = f.fk(q0)[:3, 3]
     wall = x0[0] + 1e-3
-    n = np.array([1.0, 0, 0])                      # push direction (into the wall)
+    n = np.array([1.0, 0, 0])  # push direction (into the wall)
     ramp_t0, ramp_T, depth = 0.3, 3.0, 4e-3
 
     def ref(t):
@@ -214,8 +247,13 @@ def cartesian(f, ekf_x0, progress):
     Ktip = series_stiffness(f.jacobian_drive(th_c)[:3], K_X, K)
     pred = float(1.0 / (n @ np.linalg.inv(Ktip) @ n))
     progress(f"  cartesian: motor-side {s_motor:.0f}, tip {s_tip:.0f}, series {pred:.0f} N/m")
-    return {"K_x_Npm": K_X, "slope_motor_side_Npm": s_motor, "slope_tip_Npm": s_tip,
-            "series_pred_Npm": pred, "max_force_N": float(F.max())}, (log, xd, f_motor, x_tip, F, m)
+    return {
+        "K_x_Npm": K_X,
+        "slope_motor_side_Npm": s_motor,
+        "slope_tip_Npm": s_tip,
+        "series_pred_Npm": pred,
+        "max_force_N": float(F.max()),
+    }, (log, xd, f_motor, x_tip, F, m)
 
 
 def release(f, ekf_x0):
@@ -235,9 +273,10 @@ def release(f, ekf_x0):
     """
     from runtime.controllers.impedance import CartesianImpedance
     from runtime.sim.api import Reference
+
     q_target = np.array([0.0, 0.35, 0.6])
     x_d = f.fk(q_target)[:3, 3]
-    q_disp = q_target + np.array([0.04, -0.05, -0.03])   # the hand holds the finger here
+    q_disp = q_target + np.array([0.04, -0.05, -0.03])  # the hand holds the finger here
     disp = float(np.linalg.norm(f.fk(q_disp)[:3, 3] - x_d))
     A = np.asarray(f.ACTUATION)
     c = CartesianImpedance(model=f, K_x=K_X, D_x=D_X, friction=_learned_observer(f, ekf_x0, A @ q_disp))
@@ -262,11 +301,16 @@ def gravity(f, progress):
     dict
         Identified masses [kg], residual [N·m] and the link-estimate errors [rad].
     """
-    from runtime.controllers.gravity_id import (identify_masses, mass_regressor, mass_regressor_from_Yg,
-                                                quasi_static_link)
+    from runtime.controllers.gravity_id import (
+        identify_masses,
+        mass_regressor,
+        mass_regressor_from_Yg,
+        quasi_static_link,
+    )
     from runtime.controllers.impedance import JointImpedance
     from runtime.controllers.trajectories import rest_to_rest
     from runtime.sim.api import Reference
+
     rng = np.random.default_rng(1)
     poses = np.column_stack([rng.uniform(-0.4, 0.4, 10), rng.uniform(-0.3, 1.0, 10), rng.uniform(0.0, 1.3, 10)])
     delta, seg = 0.08, 0.4
@@ -285,7 +329,7 @@ def gravity(f, progress):
     A = np.asarray(f.ACTUATION)
     K = np.asarray(f.elastic_params())[:, 0]
     tau_m = log.signals["y.tau_sensor"]
-    if hasattr(f, "Yg") and np.size(f.theta_g()) == 12:   # the gravity regressor, COMs known (CAD)
+    if hasattr(f, "Yg") and np.size(f.theta_g()) == 12:  # the gravity regressor, COMs known (CAD)
         b = np.asarray(f.theta_g()).reshape(-1, 4)
         coms = b[:, 1:] / b[:, :1]
         H_of, regressor = (lambda q: mass_regressor_from_Yg(f.Yg(q), coms)), "Yg (generated gravity regressor)"
@@ -296,8 +340,9 @@ def gravity(f, progress):
         rows = []
         for k in (4 * i + 1, 4 * i + 3):
             m = (log.t > (k + 1) * seg - 0.1) & (log.t < (k + 1) * seg - 1e-9)
-            rows.append((log.y_q[m].mean(0), (tau_m[m] @ A).mean(0), log.signals["y.theta"][m].mean(0),
-                         log.x[m, :3].mean(0)))
+            rows.append(
+                (log.y_q[m].mean(0), (tau_m[m] @ A).mean(0), log.signals["y.theta"][m].mean(0), log.x[m, :3].mean(0))
+            )
         q_meas = 0.5 * (rows[0][0] + rows[1][0])
         H.append(H_of(q_meas))
         tau.append(0.5 * (rows[0][1] + rows[1][1]))
@@ -307,13 +352,19 @@ def gravity(f, progress):
     m_est, res, ok = identify_masses(np.array(H), np.array(tau))
     true = np.asarray(f.P0)[[2, 3, 4]]
     progress(f"  gravity: masses {m_est} (true {true}), residual {res:.2e} N·m")
-    return {"mass_names": [n for n, k in zip(("m1", "m2", "m3"), ok) if k],
-            "mass_true_kg": true[ok].tolist(), "mass_est_kg": m_est[ok].tolist(),
-            "unidentifiable": [n for n, k in zip(("m1", "m2", "m3"), ok) if not k],
-            "residual_Nm": res, "poses": len(poses), "regressor": regressor}, {
+    return {
+        "mass_names": [n for n, k in zip(("m1", "m2", "m3"), ok) if k],
+        "mass_true_kg": true[ok].tolist(),
+        "mass_est_kg": m_est[ok].tolist(),
+        "unidentifiable": [n for n, k in zip(("m1", "m2", "m3"), ok) if not k],
+        "residual_Nm": res,
+        "poses": len(poses),
+        "regressor": regressor,
+    }, {
         "step_rad": np.max(np.array(qs_steps), axis=0).tolist(),
         "link_err_theta_rad": np.max([e[0] for e in qs_err], axis=0).tolist(),
-        "link_err_qhat_rad": np.max([e[1] for e in qs_err], axis=0).tolist()}
+        "link_err_qhat_rad": np.max([e[1] for e in qs_err], axis=0).tolist(),
+    }
 
 
 def _figures(out: Path, logs, hist, cart, f):
@@ -398,14 +449,22 @@ def run(out: Path, progress=print) -> dict:
         f"Gravity: masses {grav['mass_names']} identified from {grav['poses']} poses (each approached from both "
         f"sides); {grav['unidentifiable']} has its COM on the yaw axis and no gravity torque (not identifiable). "
         f"Mass regressor H(q) (the paper's H(θ)(M×)g, COMs known): {grav['regressor']}.",
-        f"Quasi-static iteration q̂ ← θ − K⁻¹ g(q̂): step sizes {['%.1e' % s for s in qs['step_rad']]} rad over "
-        f"4 iterations (contraction per step ≈ {qs['step_rad'][1] / qs['step_rad'][0]:.1e}, ‖K⁻¹ ∂g/∂q‖). Link position error per drive coordinate (max over the "
-        f"poses): {['%.1e' % e for e in qs['link_err_theta_rad']]} rad for q̂ = θ, "
-        f"{['%.1e' % e for e in qs['link_err_qhat_rad']]} rad for the iterate. On the middle drive the stuck "
+        f"Quasi-static iteration q̂ ← θ − K⁻¹ g(q̂): step sizes {[f'{s:.1e}' for s in qs['step_rad']]} rad over "
+        f"4 iterations (contraction per step ≈ {qs['step_rad'][1] / qs['step_rad'][0]:.1e}, ‖K⁻¹ ∂g/∂q‖). Link "
+        "position error per drive coordinate (max over the "
+        f"poses): {[f'{e:.1e}' for e in qs['link_err_theta_rad']]} rad for q̂ = θ, "
+        f"{[f'{e:.1e}' for e in qs['link_err_qhat_rad']]} rad for the iterate. On the middle drive the stuck "
         "link friction (up to 0.02 N·m, i.e. 1.3e-3 rad of spring) holds part of the load, which the quasi-static "
         "model (no link friction) cannot know.",
     ]
     figs = _figures(out, logs, hist, cart_data, f)
-    return {"summary": "Seed 001 adaptive impedance on the elastic finger (simulation).",
-            "tracking": track, "ekf": ekf, "cartesian": cart, "gravity": grav, "quasi_static": qs,
-            "notes": notes, "figures": figs}
+    return {
+        "summary": "Seed 001 adaptive impedance on the elastic finger (simulation).",
+        "tracking": track,
+        "ekf": ekf,
+        "cartesian": cart,
+        "gravity": grav,
+        "quasi_static": qs,
+        "notes": notes,
+        "figures": figs,
+    }

@@ -4,8 +4,9 @@ position-based force loop, the 1-D study of Proposition 4.1, and a two-finger ro
 
 Plant: runtime.sim.tendon.TendonPlant on generated.seed004_tendon_finger with g = 0 (as the
 paper), tendon backlash 0.02 rad, tendon stiffness 3 N·m/rad, tendon-path dry friction 4e-3 N·m,
-joint friction 1e-4 / 2e-3 / 3e-3; the Shadow-like joint loop at 1 kHz (position P kp 30 1/s, dead band 0.005 rad = the paper's
-typical steady-state error; velocity PI kp 2e-3 N·m·s/rad, ki 1.0 N·m/rad; actuator inertia 1e-4 kg·m²,
+joint friction 1e-4 / 2e-3 / 3e-3; the Shadow-like joint loop at 1 kHz (position P K_p_pos 30 1/s,
+dead band 0.005 rad = the paper's typical steady-state error; velocity PI K_p_vel 2e-3 N·m·s/rad,
+K_i_vel 1.0 N·m/rad; actuator inertia 1e-4 kg·m²,
 actuator damping 1e-2 N·m·s/rad), joint encoders 0.2°, force sensor noise 0.02 N. Contact: spring–damper half-space
 (20 N·s/m, a fingertip pad) with Coulomb friction μ = 0.8, stiffness 400 N/m (foam orange),
 10 kN/m (rigid object), 27 kN/m (mug). Pose q = (0, 0.5, 0.5) rad; F_d along the inward normal
@@ -51,6 +52,7 @@ F_STEP = 1.02  # N, the step and square-wave low level of force_setpoint
 
 def _model():
     from generated import seed004_tendon_finger as m
+
     p = np.array(m.P0, dtype=float)
     p[list(m.PARAM_NAMES).index("g")] = 0.0
     return m, p
@@ -78,12 +80,14 @@ def force_setpoint(t: float) -> float:
 
 def _sensors():
     from runtime.sim.sensors import Encoder, ForceSensor, Sensors
+
     return Sensors(encoder=Encoder(resolution=np.deg2rad(0.2)), extra={"force": ForceSensor(noise_std=0.02)})
 
 
 def _controller(method, m, p, **over):
     from runtime.controllers.max_torque_force import MaxTorqueForce
     from runtime.controllers.position_force import PositionForce
+
     if method == "MAX_TORQUE":
         return MaxTorqueForce(model=m, p=p, period=TS, tau_limit=0.3, **{**MT, **over})
     return PositionForce(model=m, p=p, period=TS, tau_limit=0.3, **{**POS, **over})
@@ -120,21 +124,37 @@ def force_run(method, stiffness, duration=T_RUN, *, dt=DT, integrator=INTEGRATOR
     from runtime.sim.contact import Contact
     from runtime.sim.simulator import Simulator
     from runtime.sim.tendon import JointPositionLoop, TendonPlant
+
     m, p = _model()
     x0 = m.fk_reduced(Q0, p)[:3, 3]
     contact = Contact(point=x0, normal=-N_DIR, stiffness=stiffness, damping=20.0, mu=0.8)
-    plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)), contact=contact,
-                        q0=Q0, **(PLANT if plant is None else plant))
+    plant = TendonPlant(
+        m,
+        p=p,
+        inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)),
+        contact=contact,
+        q0=Q0,
+        **(PLANT if plant is None else plant),
+    )
     zero = np.zeros(3)
-    sim = Simulator(plant, _controller(method, m, p, **over), dt=dt, control_period=TS,
-                    integrator=integrator, sensors=_sensors(),
-                    reference=lambda t: Reference(zero, zero, zero, extra={"force": force_setpoint(t) * N_DIR}))
+    sim = Simulator(
+        plant,
+        _controller(method, m, p, **over),
+        dt=dt,
+        control_period=TS,
+        integrator=integrator,
+        sensors=_sensors(),
+        reference=lambda t: Reference(zero, zero, zero, extra={"force": force_setpoint(t) * N_DIR}),
+    )
     log = sim.run(duration)
     F = -log.signals["contact_force"] @ N_DIR
     return log.t, F, np.array([force_setpoint(t) for t in log.t]), log
 
 
-OLD_LOOP, OLD_PLANT = dict(K_p_pos=30.0, K_i_pos=200.0, K_p_vel=0.02, K_i_vel=0.0, dz_pos=0.005), dict(actuator_damping=1e-3)
+OLD_LOOP, OLD_PLANT = (
+    dict(K_p_pos=30.0, K_i_pos=200.0, K_p_vel=0.02, K_i_vel=0.0, dz_pos=0.005),
+    dict(actuator_damping=1e-3),
+)
 
 
 def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
@@ -162,9 +182,15 @@ def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
     """
     from runtime.sim.simulator import Simulator
     from runtime.sim.tendon import JointPositionLoop, TendonPlant
+
     m, p = _model()
-    pl = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)), q0=Q0,
-                     **(PLANT if plant is None else plant))
+    pl = TendonPlant(
+        m,
+        p=p,
+        inner_loop=JointPositionLoop(3, **(LOOP if loop is None else loop)),
+        q0=Q0,
+        **(PLANT if plant is None else plant),
+    )
     u = np.r_[Q0 + step, [0.3] * 3]
 
     class _Hold:
@@ -173,6 +199,7 @@ def free_step(integrator, dt, loop=None, plant=None, step=0.1, duration=1.2):
 
         def update(self, t, y, ref):
             return u
+
     q = Simulator(pl, _Hold(), dt=dt, control_period=1e-3, integrator=integrator).run(duration).x[:, :3] - Q0
     return q[-1], np.ptp(q[-300:], axis=0), np.abs(q).max(axis=0)
 
@@ -192,15 +219,29 @@ def convergence() -> list:
     for label, loop, plant in (("old gains", OLD_LOOP, OLD_PLANT), ("current gains", LOOP, PLANT)):
         for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):
             fin, ptp, mx = free_step(integ, dt, loop, plant)
-            rows.append({"case": f"free 0.1 rad step, {label}", "integrator": integ, "dt_s": dt,
-                         "final_rad": float(np.max(np.abs(fin - 0.1))), "tail_p2p_rad": float(ptp.max()),
-                         "max_rad": float(mx.max())})
+            rows.append(
+                {
+                    "case": f"free 0.1 rad step, {label}",
+                    "integrator": integ,
+                    "dt_s": dt,
+                    "final_rad": float(np.max(np.abs(fin - 0.1))),
+                    "tail_p2p_rad": float(ptp.max()),
+                    "max_rad": float(mx.max()),
+                }
+            )
     for obj in ("rigid", "stiff_27k"):
         for dt in (DT, DT / 2):
             t, F, Fd, _ = force_run("MAX_TORQUE", OBJECTS[obj], duration=1.5, dt=dt)
             hold = t > 1.0
-            rows.append({"case": f"MAX_TORQUE 1.02 N step, {obj}", "integrator": INTEGRATOR, "dt_s": dt,
-                         "F_mean_N": float(F[hold].mean()), "overshoot_N": float(max(0.0, F.max() - F_STEP))})
+            rows.append(
+                {
+                    "case": f"MAX_TORQUE 1.02 N step, {obj}",
+                    "integrator": INTEGRATOR,
+                    "dt_s": dt,
+                    "F_mean_N": float(F[hold].mean()),
+                    "overshoot_N": float(max(0.0, F.max() - F_STEP)),
+                }
+            )
     return rows
 
 
@@ -231,15 +272,18 @@ def metrics(t, F, Fd) -> dict:
     reach = np.nonzero(F[step] >= 0.9 * F_STEP)[0]
     sq = ((t > 1.8) & (t < 2.5)) | ((t > 2.8) & (t < 3.5))
     sine = t > 4.0
-    return {"ss_err_N": float(np.mean(np.abs(F[hold] - Fd[hold]))),
-            "overshoot_N": float(max(0.0, np.max(F[step] - F_STEP))),
-            "rise_s": float(t[step][reach[0]]) if len(reach) else float("nan"),
-            "max_drop_N": float(max(0.0, np.max(Fd[sq] - F[sq]))),
-            "sine_rms_N": float(np.sqrt(np.mean((F[sine] - Fd[sine]) ** 2)))}
+    return {
+        "ss_err_N": float(np.mean(np.abs(F[hold] - Fd[hold]))),
+        "overshoot_N": float(max(0.0, np.max(F[step] - F_STEP))),
+        "rise_s": float(t[step][reach[0]]) if len(reach) else float("nan"),
+        "max_drop_N": float(max(0.0, np.max(Fd[sq] - F[sq]))),
+        "sine_rms_N": float(np.sqrt(np.mean((F[sine] - Fd[sine]) ** 2))),
+    }
 
 
-def alpha_study(alphas=(0.3, 0.7, 1.0, 1.3, 1.7, 1.95, 2.0, 2.2, 2.5, 3.0), A=0.3, F_d=1.5, F_0=0.5,
-                steps=20000, tol=1e-3):
+def alpha_study(
+    alphas=(0.3, 0.7, 1.0, 1.3, 1.7, 1.95, 2.0, 2.2, 2.5, 3.0), A=0.3, F_d=1.5, F_0=0.5, steps=20000, tol=1e-3
+):
     """Prop. 4.1 on the 1-D one-sided finger, over the integral step α.
 
     F_c = F_a − F_fr, |F_fr| ≤ A (stuck while |F_a − F_c| ≤ A, else F_c = F_a ∓ A), F_a ≥ 0;
@@ -275,11 +319,18 @@ def alpha_study(alphas=(0.3, 0.7, 1.0, 1.3, 1.7, 1.95, 2.0, 2.2, 2.5, 3.0), A=0.
                 Fc = _dry(Fa, Fc, a)
                 hist[k] = Fc
             tail = hist[-1000:]
-            rows.append({"alpha": alpha, "friction": friction, "A_N": a,
-                         "converged": bool(np.abs(tail - F_d).max() < tol),
-                         "overshoot": float(max(0.0, hist.max() - F_d)), "bound_N": max(alpha - 1, 0.0) * (F_d - F_0),
-                         "final_err_N": float(np.abs(tail - F_d).max()),
-                         "limit_cycle_amp_N": float(0.5 * (tail.max() - tail.min()))})
+            rows.append(
+                {
+                    "alpha": alpha,
+                    "friction": friction,
+                    "A_N": a,
+                    "converged": bool(np.abs(tail - F_d).max() < tol),
+                    "overshoot": float(max(0.0, hist.max() - F_d)),
+                    "bound_N": max(alpha - 1, 0.0) * (F_d - F_0),
+                    "final_err_N": float(np.abs(tail - F_d).max()),
+                    "limit_cycle_amp_N": float(0.5 * (tail.max() - tail.min())),
+                }
+            )
     return rows
 
 
@@ -344,26 +395,39 @@ def run(out: Path, progress=print) -> dict:
             progress(f"  {method} {obj}: {methods[method][obj]}")
     units = {}
     t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5, K_f=0.004, min_offset=0.0)
-    units["kf_0.004_SI"] = {"ss_err_N": _ss_err(t, F, Fd),
-                            "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
+    units["kf_0.004_SI"] = {
+        "ss_err_N": _ss_err(t, F, Fd),
+        "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:])),
+    }
     t, F, Fd, log = force_run("MAX_TORQUE", 10e3, duration=1.5)
-    units["kf_4_SI_(0.004_mm)"] = {"ss_err_N": _ss_err(t, F, Fd),
-                                   "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:]))}
+    units["kf_4_SI_(0.004_mm)"] = {
+        "ss_err_N": _ss_err(t, F, Fd),
+        "max_joint_offset_rad": float(np.max(np.abs(log.cmd[:, :3] - log.y_q)[:, 1:])),
+    }
     t, F, Fd, _ = force_run("MAX_TORQUE", 10e3, duration=1.5, K_p=10.0, K_i=30.0)
-    units["paper_kp10_ki30_literal"] = {"ss_err_N": _ss_err(t, F, Fd),
-                                        "max_joint_offset_rad": float("nan"),
-                                        "overshoot_N": float(max(0.0, F.max() - F_STEP))}
+    units["paper_kp10_ki30_literal"] = {
+        "ss_err_N": _ss_err(t, F, Fd),
+        "max_joint_offset_rad": float("nan"),
+        "overshoot_N": float(max(0.0, F.max() - F_STEP)),
+    }
     progress(f"  units: {units}")
     conv = convergence()
     progress(f"  convergence: {conv}")
     alpha = alpha_study()
     from experiments.two_finger_rotation import rotation
+
     rot, rot_trace = rotation(progress)
     figs = _figures(out, traces, alpha, rot_trace)
     mt, pb = methods["MAX_TORQUE"], methods["POSITION"]
     cv = {(r["case"], r["integrator"], r["dt_s"]): r for r in conv}
-    old_rk, old_si = cv[("free 0.1 rad step, old gains", "rk4", 1e-4)], cv[("free 0.1 rad step, old gains", INTEGRATOR, DT)]
-    new_rk, new_si = cv[("free 0.1 rad step, current gains", "rk4", 1e-4)], cv[("free 0.1 rad step, current gains", INTEGRATOR, DT)]
+    old_rk, old_si = (
+        cv[("free 0.1 rad step, old gains", "rk4", 1e-4)],
+        cv[("free 0.1 rad step, old gains", INTEGRATOR, DT)],
+    )
+    new_rk, new_si = (
+        cv[("free 0.1 rad step, current gains", "rk4", 1e-4)],
+        cv[("free 0.1 rad step, current gains", INTEGRATOR, DT)],
+    )
     drop_ok = mt["stiff_27k"]["max_drop_N"] < pb["stiff_27k"]["max_drop_N"]
     notes = [
         "Inner loop, step-size study (no contact, g = 0, 0.1 rad step): with the earlier gains (position PI 30 / 200, "
@@ -386,8 +450,12 @@ def run(out: Path, progress=print) -> dict:
         f"0.1 ms, inside the 5 mrad band + half a count), no motion over the last 0.3 s "
         f"({new_si['tail_p2p_rad']:.0e} / {new_rk['tail_p2p_rad']:.0e} rad), peak {new_si['max_rad']:.3f} / "
         f"{new_rk['max_rad']:.3f} rad. Contact steps (1.02 N, max-torque) at DT and DT/2: "
-        + ", ".join(f"{r['case'].split(', ')[1]} {r['dt_s'] * 1e3:g} ms F {r['F_mean_N']:.3f} N overshoot {r['overshoot_N']:.3f} N"
-                    for r in conv if r["case"].startswith("MAX_TORQUE"))
+        + ", ".join(
+            f"{r['case'].split(', ')[1]} {r['dt_s'] * 1e3:g} ms F {r['F_mean_N']:.3f} N overshoot "
+            f"{r['overshoot_N']:.3f} N"
+            for r in conv
+            if r["case"].startswith("MAX_TORQUE")
+        )
         + "; in a study down to RK4 at 0.05 ms the max-torque hold force stayed within 1.015–1.048 N and the "
         "overshoot within 0.02–0.04 N on all three objects (the spread is stick–slip path dependence, ~0.01 N); "
         "halving the step changes the sine rms by < 2 % (max-torque) and ≤ 7 % (baseline).",
@@ -399,8 +467,10 @@ def run(out: Path, progress=print) -> dict:
         "PI gains: the paper's k_p = 10, k_i = 30 carry no units. On joint-torque error → τ_max (both N·m) the "
         "proportional path alone has loop gain 10 per sample and the loop limit-cycles "
         f"(ss error {units['paper_kp10_ki30_literal']['ss_err_N']:.2f} N, overshoot "
-        f"{units['paper_kp10_ki30_literal']['overshoot_N']:.2f} N on 10 kN/m); k_p must stay well below 1 (the one-sample "
-        "loop gain of τ_max → contact torque is ~1, plus the joint-loop lag). Used: k_p = 0.2, k_i = 20 1/s (α = 0.2 ≤ 1: Prop. 4.1's no-overshoot range).",
+        f"{units['paper_kp10_ki30_literal']['overshoot_N']:.2f} N on 10 kN/m); k_p must stay well below 1 (the "
+        "one-sample "
+        "loop gain of τ_max → contact torque is ~1, plus the joint-loop lag). Used: k_p = 0.2, k_i = 20 1/s (α = 0.2 ≤ "
+        "1: Prop. 4.1's no-overshoot range).",
         "The τ_max loop is per joint and one-sided on s_i·[Jᵀ(F_d − F_c)]_i, s_i = sign([Jᵀ F_d]_i) (the proof "
         "of Prop. 4.2 applies Prop. 4.1 per joint; a scalar PI on |F| leaves a direction error); the joint "
         "offset is at least 0.02 rad along s_i so it clears the 0.005 rad dead band and the encoder step. "
@@ -410,11 +480,14 @@ def run(out: Path, progress=print) -> dict:
         f"(10 kN/m), sine rms {mt['stiff_27k']['sine_rms_N']:.3f} vs {pb['stiff_27k']['sine_rms_N']:.3f} N and "
         f"largest drop {mt['stiff_27k']['max_drop_N']:.3f} vs {pb['stiff_27k']['max_drop_N']:.3f} N (27 kN/m), one "
         "gain set on all three objects. The paper reports ~0.2 N precision and sharp drops for the baseline. "
-        + ("Smaller drops on the stiff object: holds." if drop_ok else
-           "The claim of smaller force drops on the stiff object does NOT hold with converged physics and the "
-           "retuned baseline: its square-wave falls on 27 kN/m are smooth (its set-point integrator ramps the "
-           "force down), while max-torque's drops are small but nonzero; the baseline's drops remain large on "
-           f"400 N/m ({pb['soft_400']['max_drop_N']:.2f} N, it lags the rising edge)."),
+        + (
+            "Smaller drops on the stiff object: holds."
+            if drop_ok
+            else "The claim of smaller force drops on the stiff object does NOT hold with converged physics and the "
+            "retuned baseline: its square-wave falls on 27 kN/m are smooth (its set-point integrator ramps the "
+            "force down), while max-torque's drops are small but nonzero; the baseline's drops remain large on "
+            f"400 N/m ({pb['soft_400']['max_drop_N']:.2f} N, it lags the rising edge)."
+        ),
         "The baseline's error is not repeatability × stiffness (0.4 mm × 10 kN/m = 4 N would be far larger and "
         f"grow with stiffness; measured {pb['soft_400']['ss_err_N']:.2f} / {pb['rigid']['ss_err_N']:.2f} / "
         f"{pb['stiff_27k']['ss_err_N']:.2f} N on 400 N/m / 10 kN/m / 27 kN/m). Its set-point moves by "
@@ -433,9 +506,17 @@ def run(out: Path, progress=print) -> dict:
         "F_d below A approached from above is not reachable: the stuck force stays at F_0 (non_dominant).",
         "Rotation: " + rot["model"],
     ]
-    return {"summary": "Seed 004 max-torque force control on the tendon finger (simulation).",
-            "methods": methods, "convergence": conv, "k_f_units": units, "alpha_study": alpha, "non_dominant": non_dominant(),
-            "rotation": {k: v for k, v in rot.items() if k != "model"}, "notes": notes, "figures": figs}
+    return {
+        "summary": "Seed 004 max-torque force control on the tendon finger (simulation).",
+        "methods": methods,
+        "convergence": conv,
+        "k_f_units": units,
+        "alpha_study": alpha,
+        "non_dominant": non_dominant(),
+        "rotation": {k: v for k, v in rot.items() if k != "model"},
+        "notes": notes,
+        "figures": figs,
+    }
 
 
 def _figures(out, traces, alpha, rot_trace):
@@ -453,8 +534,12 @@ def _figures(out, traces, alpha, rot_trace):
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for fr, mk in ((False, "o"), (True, "s")):
         rows = [r for r in alpha if r["friction"] == fr]
-        ax.plot([r["alpha"] for r in rows], [r["limit_cycle_amp_N"] for r in rows], mk + "-",
-                label="friction" if fr else "no friction")
+        ax.plot(
+            [r["alpha"] for r in rows],
+            [r["limit_cycle_amp_N"] for r in rows],
+            mk + "-",
+            label="friction" if fr else "no friction",
+        )
     ax.set_xlabel("α = k_I T_s"), ax.set_ylabel("final oscillation [N]"), ax.legend(), ax.grid(alpha=0.3)
     save_figure(fig, out, "max_torque_alpha.png", figs)
     if rot_trace is not None:

@@ -126,8 +126,10 @@ def pyplot():
         matplotlib.pyplot.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 

@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from generated import seed000_finger as F
 from experiments.report import pyplot, save_figure
+from generated import seed000_finger as F
 from runtime.controllers.sync_finger import PDFC, TTC, SyncFinger, predicted_sync_ratio
 from runtime.controllers.trajectories import finger_reference
 from runtime.sim.plants import RigidPlant
@@ -37,19 +37,19 @@ from runtime.sim.simulator import SimulationDiverged, Simulator
 
 NAME = "sync-finger"
 DT, PERIOD, DELAY = 1e-3, 1e-3, 1
-ENCODER_RES = 2 * math.pi / 2**16          # rad per count on each drive coordinate
+ENCODER_RES = 2 * math.pi / 2**16  # rad per count on each drive coordinate
 VEL_CUTOFF_HZ = 150.0
 # controller's model: lengths +5 %, masses +15..20 %, armatures −15 % (unknown true values)
 P_HAT = F.P0 * np.array([1.05, 1.05, 1.05, 1.2, 1.15, 1.15, 1.15, 0.85, 0.85, 0.85])
-U_MS, F_C = 0.010, 0.0075                  # nominal friction knowledge [N·m] (true: spec)
+U_MS, F_C = 0.010, 0.0075  # nominal friction knowledge [N·m] (true: spec)
 ALPHA, BETA = 0.7, 1.0
-PAPER = dict(omega=50.0, zeta=0.7)          # paper protocol loop design [rad/s, -]
+PAPER = dict(omega=50.0, zeta=0.7)  # paper protocol loop design [rad/s, -]
 SWEEP = (0.0, 0.4, 0.7, 1.2, 4.0)
-DIRECT_CUTOFF_HZ = 10.0                     # direct measured-acceleration variant (accel='filter')
+DIRECT_CUTOFF_HZ = 10.0  # direct measured-acceleration variant (accel='filter')
 GRID = [(w, 0.7) for w in (40.0, 60.0, 90.0, 135.0, 200.0)]
-TAU_MAX, CHATTER_MAX = 0.08, 3e-3          # fair limits: peak |τ| [N·m], RMS Δτ per period [N·m]
-OSC_LIMIT = 0.3                             # high-frequency share of the sync error's RMS ...
-OSC_FLOOR_DEG = math.degrees(ENCODER_RES)   # ... and above one encoder count (else it is quantization)
+TAU_MAX, CHATTER_MAX = 0.08, 3e-3  # fair limits: peak |τ| [N·m], RMS Δτ per period [N·m]
+OSC_LIMIT = 0.3  # high-frequency share of the sync error's RMS ...
+OSC_FLOOR_DEG = math.degrees(ENCODER_RES)  # ... and above one encoder count (else it is quantization)
 PAPER_T2 = {"PDFC": (0.524, 0.312), "TTC": (0.215, 0.128), "SYNC": (0.028, 0.011)}
 _M_NOM = float(np.mean(np.diag(np.asarray(F.M_drive(np.zeros(3), P_HAT)))[:2]))
 
@@ -81,8 +81,7 @@ def gains(kind: str, omega: float, zeta: float, **extra) -> dict:
     K_p, lam, K_d = 2 * zeta * m1 * omega, omega / (2 * zeta), 0.2 * _M_NOM
     if kind == "PDFC":
         return dict(K_p=(1 + BETA) * lam * K_p, K_d=(1 + BETA) * (K_p + lam * K_d), F_c=F_C, period=PERIOD)
-    g = dict(beta=BETA, lam=lam, K_p=K_p, K_d=K_d, U_ms=U_MS, gamma=300.0, p=P_HAT, period=PERIOD,
-             delay_steps=DELAY)
+    g = dict(beta=BETA, lam=lam, K_p=K_p, K_d=K_d, U_ms=U_MS, gamma=300.0, p=P_HAT, period=PERIOD, delay_steps=DELAY)
     g.update(extra)
     return g
 
@@ -137,26 +136,36 @@ def simulate(ctrl, ref, *, delay=DELAY, sensors=True, friction="model"):
         (metrics (errors of the true state, degrees), series); ({"diverged": msg}, None) on failure.
     """
     plant = RigidPlant(F, space="drive", friction=friction)
-    sens = Sensors(encoder=Encoder(resolution=ENCODER_RES), velocity=VelocityEstimator(cutoff=VEL_CUTOFF_HZ)) if sensors else None
+    sens = (
+        Sensors(encoder=Encoder(resolution=ENCODER_RES), velocity=VelocityEstimator(cutoff=VEL_CUTOFF_HZ))
+        if sensors
+        else None
+    )
     sim = Simulator(plant, ctrl, reference=ref, dt=DT, control_period=PERIOD, delay_steps=delay, sensors=sens)
     try:
         log = sim.run(ref.t_end)
     except SimulationDiverged as exc:
         return {"diverged": str(exc)[:160]}, None
     R = np.array([ref(t).pos for t in log.t])
-    e = R - log.x                                    # drive errors Δθ_d (desired − actual)
-    ej = e @ np.linalg.inv(F.ACTUATION).T            # joint errors (yaw, pitch, middle)
-    eps = e[:, 0] - e[:, 1]                          # ε_1 with o_1 = o_2 = 1
+    e = R - log.x  # drive errors Δθ_d (desired − actual)
+    ej = e @ np.linalg.inv(F.ACTUATION).T  # joint errors (yaw, pitch, middle)
+    eps = e[:, 0] - e[:, 1]  # ε_1 with o_1 = o_2 = 1
     d, rms = np.degrees, lambda x: float(np.sqrt(np.mean(x**2)))
-    win = 25                                         # 25 ms moving average: the slow part of ε
+    win = 25  # 25 ms moving average: the slow part of ε
     slow = np.convolve(eps, np.ones(win) / win, mode="same")
     u = log.u
-    met = {"sync_max_deg": float(d(np.abs(eps).max())), "sync_rms_deg": float(d(rms(eps))),
-           "j1_max_deg": float(d(np.abs(ej[:, 0]).max())), "j2_max_deg": float(d(np.abs(ej[:, 1]).max())),
-           "j1_rms_deg": float(d(rms(ej[:, 0]))), "j2_rms_deg": float(d(rms(ej[:, 1]))),
-           "tau_peak_Nm": float(np.abs(u).max()), "chatter_Nm": rms(np.diff(u, axis=0)),
-           "hf_rms_deg": float(d(rms((eps - slow)[win:-win]))),
-           "osc_index": rms((eps - slow)[win:-win]) / max(rms(eps), 1e-300)}
+    met = {
+        "sync_max_deg": float(d(np.abs(eps).max())),
+        "sync_rms_deg": float(d(rms(eps))),
+        "j1_max_deg": float(d(np.abs(ej[:, 0]).max())),
+        "j2_max_deg": float(d(np.abs(ej[:, 1]).max())),
+        "j1_rms_deg": float(d(rms(ej[:, 0]))),
+        "j2_rms_deg": float(d(rms(ej[:, 1]))),
+        "tau_peak_Nm": float(np.abs(u).max()),
+        "chatter_Nm": rms(np.diff(u, axis=0)),
+        "hf_rms_deg": float(d(rms((eps - slow)[win:-win]))),
+        "osc_index": rms((eps - slow)[win:-win]) / max(rms(eps), 1e-300),
+    }
     return met, {"t": log.t, "eps": d(eps), "j1": d(ej[:, 0]), "j2": d(ej[:, 1]), "u": u}
 
 
@@ -165,8 +174,16 @@ def _objective(m: dict) -> float:
 
 
 def _table(m: dict) -> dict:
-    keys = ("sync_max_deg", "sync_rms_deg", "j1_max_deg", "j2_max_deg", "j1_rms_deg", "j2_rms_deg",
-            "tau_peak_Nm", "chatter_Nm")
+    keys = (
+        "sync_max_deg",
+        "sync_rms_deg",
+        "j1_max_deg",
+        "j2_max_deg",
+        "j1_rms_deg",
+        "j2_rms_deg",
+        "tau_peak_Nm",
+        "chatter_Nm",
+    )
     return {k: m[k] for k in keys}
 
 
@@ -191,10 +208,25 @@ def fair_search(ref, progress):
         for omega, zeta in GRID:
             met, ser = simulate(make(kind, omega, zeta), ref)
             ok = "diverged" not in met and met["tau_peak_Nm"] <= TAU_MAX and met["chatter_Nm"] <= CHATTER_MAX
-            why = ("diverged" if "diverged" in met else "peak torque" if met["tau_peak_Nm"] > TAU_MAX
-                   else "chatter" if met["chatter_Nm"] > CHATTER_MAX else "")
-            rows.append({"controller": kind, "omega": omega, "zeta": zeta, "feasible": ok, "rejected_by": why,
-                         "objective_deg": _objective(met) if "diverged" not in met else float("nan")})
+            why = (
+                "diverged"
+                if "diverged" in met
+                else "peak torque"
+                if met["tau_peak_Nm"] > TAU_MAX
+                else "chatter"
+                if met["chatter_Nm"] > CHATTER_MAX
+                else ""
+            )
+            rows.append(
+                {
+                    "controller": kind,
+                    "omega": omega,
+                    "zeta": zeta,
+                    "feasible": ok,
+                    "rejected_by": why,
+                    "objective_deg": _objective(met) if "diverged" not in met else float("nan"),
+                }
+            )
             if ok and (kind not in best or _objective(met) < best[kind][0]):
                 best[kind] = (_objective(met), omega, zeta, met, ser)
         tried[kind] = rows
@@ -206,20 +238,44 @@ def _sweep(ref, ttc, sync, alphas=SWEEP, design=PAPER, **extra):
     """RMS sync / joint errors over α with everything else fixed (loop design ``design``)."""
     rows, base = [], None
     for a in alphas:
-        met = ttc if (a == 0.0 and ttc is not None) else sync if (a == ALPHA and sync is not None) else \
-            simulate(make("SYNC", alpha=a, **extra, **design), ref)[0]
+        met = (
+            ttc
+            if (a == 0.0 and ttc is not None)
+            else sync
+            if (a == ALPHA and sync is not None)
+            else simulate(make("SYNC", alpha=a, **extra, **design), ref)[0]
+        )
         if a == 0.0:
             base = met.get("sync_rms_deg")
         if "diverged" in met:
-            rows.append({"alpha": a, "sync_rms_deg": float("nan"), "j2_rms_deg": float("nan"), "oscillating": True,
-                         "osc_index": float("nan"), "hf_rms_deg": float("nan"), "diverged": True,
-                         "predicted_ratio": predicted_sync_ratio(a, BETA), "measured_ratio": float("nan")})
+            rows.append(
+                {
+                    "alpha": a,
+                    "sync_rms_deg": float("nan"),
+                    "j2_rms_deg": float("nan"),
+                    "oscillating": True,
+                    "osc_index": float("nan"),
+                    "hf_rms_deg": float("nan"),
+                    "diverged": True,
+                    "predicted_ratio": predicted_sync_ratio(a, BETA),
+                    "measured_ratio": float("nan"),
+                }
+            )
             continue
-        rows.append({"alpha": a, "sync_rms_deg": met["sync_rms_deg"], "j2_rms_deg": met["j2_rms_deg"],
-                     "j1_rms_deg": met["j1_rms_deg"], "oscillating": _oscillating(met),
-                     "osc_index": met["osc_index"], "hf_rms_deg": met["hf_rms_deg"], "chatter_Nm": met["chatter_Nm"],
-                     "predicted_ratio": predicted_sync_ratio(a, BETA),
-                     "measured_ratio": base / met["sync_rms_deg"] if base else float("nan")})
+        rows.append(
+            {
+                "alpha": a,
+                "sync_rms_deg": met["sync_rms_deg"],
+                "j2_rms_deg": met["j2_rms_deg"],
+                "j1_rms_deg": met["j1_rms_deg"],
+                "oscillating": _oscillating(met),
+                "osc_index": met["osc_index"],
+                "hf_rms_deg": met["hf_rms_deg"],
+                "chatter_Nm": met["chatter_Nm"],
+                "predicted_ratio": predicted_sync_ratio(a, BETA),
+                "measured_ratio": base / met["sync_rms_deg"] if base else float("nan"),
+            }
+        )
     return rows
 
 
@@ -258,19 +314,30 @@ def run(out: Path, progress=print) -> dict:
     causes = {}
     if a_osc is not None:
         causes["all effects"] = next(s for s in direct if s["alpha"] == a_osc)["hf_rms_deg"]
-        for label, kw in (("no delay", dict(delay=0)), ("ideal sensors", dict(sensors=False)),
-                          ("no friction", dict(friction=None))):
-            ctrl = make("SYNC", alpha=a_osc, delay_steps=kw.get("delay", DELAY), accel="filter",
-                        accel_cutoff_hz=DIRECT_CUTOFF_HZ, **PAPER)
+        for label, kw in (
+            ("no delay", dict(delay=0)),
+            ("ideal sensors", dict(sensors=False)),
+            ("no friction", dict(friction=None)),
+        ):
+            ctrl = make(
+                "SYNC",
+                alpha=a_osc,
+                delay_steps=kw.get("delay", DELAY),
+                accel="filter",
+                accel_cutoff_hz=DIRECT_CUTOFF_HZ,
+                **PAPER,
+            )
             causes[label] = simulate(ctrl, ref, **kw)[0].get("hf_rms_deg", float("nan"))
     progress("  direct-acceleration sweep and oscillation causes done")
     # friction-blind acceleration ("model"): the synchronization gain needs the measured θ̈
-    blind = {k: simulate(make(k, accel="model", **PAPER), ref)[0].get("sync_rms_deg", float("nan")) for k in ("TTC", "SYNC")}
+    blind = {
+        k: simulate(make(k, accel="model", **PAPER), ref)[0].get("sync_rms_deg", float("nan")) for k in ("TTC", "SYNC")
+    }
     # fair protocol
     best, tried = fair_search(ref, progress)
     fair = {k: _table(v[3]) | {"omega": v[1], "zeta": v[2]} for k, v in best.items()}
     fair_sweep = []
-    if "SYNC" in best:   # the α sweep at SYNC's fair design (α = 0 is TTC at that design)
+    if "SYNC" in best:  # the α sweep at SYNC's fair design (α = 0 is TTC at that design)
         design = {"omega": best["SYNC"][1], "zeta": best["SYNC"][2]}
         fair_sweep = _sweep(ref, None, best["SYNC"][3], alphas=(0.0, 0.4, 0.7, 1.2), design=design)
     progress("  fair alpha sweep done")
@@ -284,41 +351,71 @@ def run(out: Path, progress=print) -> dict:
         "Signs fixed in the printed law: u = θ^d + βp (the printed u = θ^d − βp contradicts the paper's own expansion "
         "of r) and +K_p r + K_d ṙ (−K_p r − K_d ṙ is positive feedback for r positive in the error).",
         f"Paper protocol TTC/SYNC sync-error ratio: RMS {r_meas:.2f}, max {r_max:.2f}; the mode analysis predicts "
-        f"1 + 2αβ/(1 + β) = {r_pred:.2f} (α = {ALPHA}, β = {BETA}); the paper reports 11.6 (RMS) and 7.7 (max), more than "
-        f"the bound 1 + 2α = {1 + 2 * ALPHA:.1f} that holds for any β: the printed law alone cannot give the paper's gain.",
+        f"1 + 2αβ/(1 + β) = {r_pred:.2f} (α = {ALPHA}, β = {BETA}); the paper reports 11.6 (RMS) and 7.7 (max), more "
+        "than "
+        f"the bound 1 + 2α = {1 + 2 * ALPHA:.1f} that holds for any β: the printed law alone cannot give the paper's "
+        "gain.",
         f"Measured ratio below prediction at the paper design (at SYNC's fair design, ω = "
         f"{best['SYNC'][1] if 'SYNC' in best else float('nan'):.0f} rad/s, it is "
-        f"{next((x['measured_ratio'] for x in fair_sweep if x['alpha'] == ALPHA), float('nan')):.2f}): the yaw-mode gain κ' = 1 + β + 2αβ multiplies the error only as far as ü and ṙ "
-        f"see the true acceleration; here it comes from a 50 Hz disturbance observer, so friction transients faster than "
+        f"{next((x['measured_ratio'] for x in fair_sweep if x['alpha'] == ALPHA), float('nan')):.2f}): the yaw-mode "
+        "gain κ' = 1 + β + 2αβ multiplies the error only as far as ü and ṙ "
+        "see the true acceleration; here it comes from a 50 Hz disturbance observer, so friction transients faster "
+        "than "
         f"that are rejected with the TTC gain. With the friction-blind model acceleration (accel='model') the ratio is "
         f"{blind['TTC'] / blind['SYNC']:.2f} (TTC {blind['TTC']:.3f}°, SYNC {blind['SYNC']:.3f}° RMS): K' cancels.",
         f"Pitch (sum mode) is unaffected by α, as predicted: j2 RMS TTC {methods['TTC']['j2_rms_deg']:.4f}°, SYNC "
         f"{methods['SYNC']['j2_rms_deg']:.4f}° (the paper's 0.037 → 0.015° cannot come from ε feedback, which does not "
         f"enter the sum mode); j1 = |ε|/2 exactly for max values, as in the paper's tables.",
-        "Sweep (disturbance-observer θ̈, the paper protocol): " + ", ".join(
+        "Sweep (disturbance-observer θ̈, the paper protocol): "
+        + ", ".join(
             f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° (ratio {s['measured_ratio']:.2f} vs {s['predicted_ratio']:.2f}, "
-            f"osc {s['osc_index']:.2f})" for s in sweep) + ". " + _monotone(sweep) + " No oscillation: with the "
+            f"osc {s['osc_index']:.2f})"
+            for s in sweep
+        )
+        + ". "
+        + _monotone(sweep)
+        + " No oscillation: with the "
         "observer the law is τ = M̂(M̂ + D)⁻¹(…) and D grows with α, so K' cancels from the noise path; a large α "
         "turns the yaw mode into observer-based disturbance compensation, whose 50 Hz bandwidth caps the ratio.",
         f"Oscillation indicator osc = RMS of ε minus its 25 ms moving average, over RMS ε; 'oscillating' if osc > "
         f"{OSC_LIMIT} and that high-frequency part exceeds one encoder count ({OSC_FLOOR_DEG:.4f}°). "
-        f"With ü and ṙ from a directly measured acceleration (filtered velocity difference, {DIRECT_CUTOFF_HZ:.0f} Hz), the "
-        "paper's trend appears: " + ", ".join(
-            f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° osc {s['osc_index']:.2f}" for s in direct) + ". "
-        + (f"Oscillation starts at α = {a_osc}. Its cause: ü and ṙ feed back the acceleration with gain "
-           f"D M̂⁻¹ ≈ β(1 + 2α) + K_d κ'/m, which grows with α; through the sampling delay, the zero-order hold and "
-           f"the filter lag this loop loses its phase margin. High-frequency ε RMS [deg] with one effect removed: "
-           + ", ".join(f"{k} {v:.4f}" for k, v in causes.items())
-           + ". " + _cause_note(causes)
-           if a_osc is not None else "No α up to 1.2 oscillates in this variant either."),
+        f"With ü and ṙ from a directly measured acceleration (filtered velocity difference, {DIRECT_CUTOFF_HZ:.0f} "
+        "Hz), the "
+        "paper's trend appears: "
+        + ", ".join(f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° osc {s['osc_index']:.2f}" for s in direct)
+        + ". "
+        + (
+            f"Oscillation starts at α = {a_osc}. Its cause: ü and ṙ feed back the acceleration with gain "
+            f"D M̂⁻¹ ≈ β(1 + 2α) + K_d κ'/m, which grows with α; through the sampling delay, the zero-order hold and "
+            f"the filter lag this loop loses its phase margin. High-frequency ε RMS [deg] with one effect removed: "
+            + ", ".join(f"{k} {v:.4f}" for k, v in causes.items())
+            + ". "
+            + _cause_note(causes)
+            if a_osc is not None
+            else "No α up to 1.2 oscillates in this variant either."
+        ),
         f"Fair protocol (the same {len(GRID)} designs ω ∈ {[g[0] for g in GRID]} rad/s, ζ = 0.7, for each controller; "
-        f"|τ| ≤ {TAU_MAX} N·m, RMS Δτ ≤ {CHATTER_MAX} N·m per period; objective hypot(j1_rms, j2_rms)): " + ", ".join(
-            f"{k} ω={v['omega']:.0f} sync RMS {v['sync_rms_deg']:.4f}°, j2 RMS {v['j2_rms_deg']:.4f}°" for k, v in fair.items())
-        + ". " + _fair_note(fair, tried),
-        ("α sweep at SYNC's fair design: " + ", ".join(
-            f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° (ratio {s['measured_ratio']:.2f} vs {s['predicted_ratio']:.2f})"
-            for s in fair_sweep) + ". " + _monotone(fair_sweep)) if fair_sweep else "No fair SYNC design.",
-        "Paper T2 (max, RMS sync) for reference: " + ", ".join(f"{k} {v[0]}°/{v[1]}°" for k, v in PAPER_T2.items())
+        f"|τ| ≤ {TAU_MAX} N·m, RMS Δτ ≤ {CHATTER_MAX} N·m per period; objective hypot(j1_rms, j2_rms)): "
+        + ", ".join(
+            f"{k} ω={v['omega']:.0f} sync RMS {v['sync_rms_deg']:.4f}°, j2 RMS {v['j2_rms_deg']:.4f}°"
+            for k, v in fair.items()
+        )
+        + ". "
+        + _fair_note(fair, tried),
+        (
+            "α sweep at SYNC's fair design: "
+            + ", ".join(
+                f"α={s['alpha']}: {s['sync_rms_deg']:.4f}° (ratio {s['measured_ratio']:.2f} vs "
+                f"{s['predicted_ratio']:.2f})"
+                for s in fair_sweep
+            )
+            + ". "
+            + _monotone(fair_sweep)
+        )
+        if fair_sweep
+        else "No fair SYNC design.",
+        "Paper T2 (max, RMS sync) for reference: "
+        + ", ".join(f"{k} {v[0]}°/{v[1]}°" for k, v in PAPER_T2.items())
         + "; the plant here is a model (spec friction, 16-bit encoders), so absolute values differ.",
     ]
     return {
@@ -327,20 +424,40 @@ def run(out: Path, progress=print) -> dict:
         "fair_methods": fair,
         "sync_params": {"alpha": ALPHA, "beta": BETA},
         "alpha_sweep": sweep,
-        "mode_analysis": {"alpha": ALPHA, "beta": BETA, "predicted_ratio": r_pred, "measured_ratio_rms": r_meas,
-                          "measured_ratio_max": r_max, "paper_ratio_rms": 0.128 / 0.011, "paper_ratio_max": 0.215 / 0.028,
-                          "bound_1_plus_2alpha": 1 + 2 * ALPHA,
-                          "measured_ratio_rms_fair_design": next((x["measured_ratio"] for x in fair_sweep
-                                                                  if x["alpha"] == ALPHA), float("nan"))},
+        "mode_analysis": {
+            "alpha": ALPHA,
+            "beta": BETA,
+            "predicted_ratio": r_pred,
+            "measured_ratio_rms": r_meas,
+            "measured_ratio_max": r_max,
+            "paper_ratio_rms": 0.128 / 0.011,
+            "paper_ratio_max": 0.215 / 0.028,
+            "bound_1_plus_2alpha": 1 + 2 * ALPHA,
+            "measured_ratio_rms_fair_design": next(
+                (x["measured_ratio"] for x in fair_sweep if x["alpha"] == ALPHA), float("nan")
+            ),
+        },
         "oscillation_causes_hf_rms_deg": causes,
-        "fair_protocol": {"tau_max_Nm": TAU_MAX, "chatter_max_Nm": CHATTER_MAX, "grid": [list(g) for g in GRID],
-                          "objective": "hypot(j1_rms_deg, j2_rms_deg)"},
+        "fair_protocol": {
+            "tau_max_Nm": TAU_MAX,
+            "chatter_max_Nm": CHATTER_MAX,
+            "grid": [list(g) for g in GRID],
+            "objective": "hypot(j1_rms_deg, j2_rms_deg)",
+        },
         "fair_search": [row for rows in tried.values() for row in rows],
         "fair_alpha_sweep": fair_sweep,
         "alpha_sweep_direct_accel": direct,
-        "setup": {"dt_s": DT, "control_period_s": PERIOD, "delay_steps": DELAY, "encoder_rad": ENCODER_RES,
-                  "velocity_cutoff_hz": VEL_CUTOFF_HZ, "U_ms_Nm": U_MS, "F_c_Nm": F_C, "paper_design": PAPER,
-                  "middle_joint": "held at 0 rad by the same loop (alpha = 0) / PD"},
+        "setup": {
+            "dt_s": DT,
+            "control_period_s": PERIOD,
+            "delay_steps": DELAY,
+            "encoder_rad": ENCODER_RES,
+            "velocity_cutoff_hz": VEL_CUTOFF_HZ,
+            "U_ms_Nm": U_MS,
+            "F_c_Nm": F_C,
+            "paper_design": PAPER,
+            "middle_joint": "held at 0 rad by the same loop (alpha = 0) / PD",
+        },
         "notes": notes,
         "figures": figures,
     }
@@ -354,14 +471,19 @@ def _oscillating(met: dict) -> bool:
 
 def _cause_note(causes: dict) -> str:
     ref = causes["all effects"]
-    what = {"no delay": "the computation delay", "ideal sensors": "the sensor effects (quantization, velocity "
-            "filter)", "no friction": "friction"}
+    what = {
+        "no delay": "the computation delay",
+        "ideal sensors": "the sensor effects (quantization, velocity filter)",
+        "no friction": "friction",
+    }
     cured = [what[k] for k, v in causes.items() if k != "all effects" and v < 0.1 * ref]
     worse = [what[k] for k, v in causes.items() if k != "all effects" and v > ref]
-    return ((f"Removing {' or '.join(cured)} removes it" if cured else "No single removal cures it")
-            + (f"; removing {' and '.join(worse)} makes it worse (friction damps the loop)" if worse else "")
-            + ": the cause is the phase lag of the acceleration loop (computation delay and velocity estimation), "
-            "excited by quantization noise.")
+    return (
+        (f"Removing {' or '.join(cured)} removes it" if cured else "No single removal cures it")
+        + (f"; removing {' and '.join(worse)} makes it worse (friction damps the loop)" if worse else "")
+        + ": the cause is the phase lag of the acceleration loop (computation delay and velocity estimation), "
+        "excited by quantization noise."
+    )
 
 
 def _monotone(sweep) -> str:
@@ -375,10 +497,13 @@ def _fair_note(fair, tried) -> str:
         return "A controller had no feasible design."
     r = fair["TTC"]["sync_rms_deg"] / fair["SYNC"]["sync_rms_deg"]
     lim = {k: next((row["rejected_by"] for row in rows if not row["feasible"]), "none") for k, rows in tried.items()}
-    return (f"SYNC/TTC sync ratio at their best designs: {r:.2f}. The next design up was rejected by: "
-            + ", ".join(f"{k} {v}" for k, v in lim.items()) + ". A decentralized TTC cannot raise its yaw-mode gain "
-            "without raising the pitch-mode gain (the two share the motors' gains), so the limits bind both modes at once; "
-            "α adds gain to the yaw (difference) mode only. The pitch error, which dominates the objective, is the same.")
+    return (
+        f"SYNC/TTC sync ratio at their best designs: {r:.2f}. The next design up was rejected by: "
+        + ", ".join(f"{k} {v}" for k, v in lim.items())
+        + ". A decentralized TTC cannot raise its yaw-mode gain "
+        "without raising the pitch-mode gain (the two share the motors' gains), so the limits bind both modes at once; "
+        "α adds gain to the yaw (difference) mode only. The pitch error, which dominates the objective, is the same."
+    )
 
 
 def _plots(out: Path, series: dict, fair_series: dict, sweep: list) -> list:

@@ -54,6 +54,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
     from runtime.sim.contact import Contact
     from runtime.sim.simulator import MultiSimulator
     from runtime.sim.tendon import JointPositionLoop, TendonPlant
+
     m, p = _model()
     tip = m.fk_reduced(Q0, p)[:3, 3]
     c = tip + np.array([R_OBJ, 0.0, 0.0])
@@ -64,10 +65,19 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
         side = R.T @ np.array([-1.0, 0.0, 0.0]) if t0[0] == 0 else R.T @ np.array([1.0, 0.0, 0.0])
         contact = Contact(point=c_f + R_OBJ * side, normal=side, stiffness=10e3, damping=20.0, mu=0.8)
         plant = TendonPlant(m, p=p, inner_loop=JointPositionLoop(3, **LOOP), contact=contact, q0=Q0, **PLANT)
-        inner = MaxTorqueForce(model=m, p=p, period=TS, tau_limit=0.3, hold_below=HOLD_BELOW,
-                               force_joints=(False, True, True), **MT)
-        fingers.append({"R": R, "t": t0, "c": c_f, "side0": side, "plant": plant,
-                        "ctrl": PseudoStiffnessGrasp(controller=inner, K_x=K_GRASP)})
+        inner = MaxTorqueForce(
+            model=m, p=p, period=TS, tau_limit=0.3, hold_below=HOLD_BELOW, force_joints=(False, True, True), **MT
+        )
+        fingers.append(
+            {
+                "R": R,
+                "t": t0,
+                "c": c_f,
+                "side0": side,
+                "plant": plant,
+                "ctrl": PseudoStiffnessGrasp(controller=inner, K_x=K_GRASP),
+            }
+        )
 
     def reference(f):
         def ref(t):
@@ -75,6 +85,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
             X0 = f["c"] + _rz(psi_d) @ (f["side0"] * (R_OBJ - SQUEEZE_M))
             surf = f["c"] + _rz(psi_d) @ (f["side0"] * R_OBJ)
             return Reference(X0, np.zeros(3), np.zeros(3), extra={"position": surf})
+
         return ref
 
     I_o, b_o = 2e-5, 1e-3
@@ -87,7 +98,7 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
         tau = 0.0
         for f, x, v in zip(fingers, xs, vs):
             pos, F = f["plant"].contact_state(x, v)
-            F_obj = -(f["R"] @ F)   # finger on object, world
+            F_obj = -(f["R"] @ F)  # finger on object, world
             tau += np.cross(f["R"] @ pos + f["t"] - c, F_obj)[2]
         obj["w"] += dt * (tau - b_o * obj["w"]) / I_o
         dpsi = dt * obj["w"]
@@ -101,19 +112,30 @@ def rotation(progress=print, duration=3.5, dt=5e-4):
             ferr.extend(float(np.linalg.norm(f["ctrl"].last_F_d - out["force"])) for f, out in zip(fingers, outs))
         hist.append((t, obj["psi"], float(rest_to_rest(t, 2.0, 0.0, PSI_END)[0])))
 
-    sim = MultiSimulator([f["plant"] for f in fingers], [f["ctrl"] for f in fingers],
-                         references=[reference(f) for f in fingers], dt=dt, control_period=TS,
-                         integrator="semi_implicit", sensors=[_sensors() for _ in fingers],
-                         coupling=coupling, monitor=monitor)
+    sim = MultiSimulator(
+        [f["plant"] for f in fingers],
+        [f["ctrl"] for f in fingers],
+        references=[reference(f) for f in fingers],
+        dt=dt,
+        control_period=TS,
+        integrator="semi_implicit",
+        sensors=[_sensors() for _ in fingers],
+        coupling=coupling,
+        monitor=monitor,
+    )
     sim.run(duration)
     psi = obj["psi"]
     h = np.array(hist)
-    res = {"angle_deg": float(np.degrees(psi)), "angle_cmd_deg": float(np.degrees(PSI_END)),
-           "max_force_err_N": float(max(ferr)), "rms_force_err_N": float(np.sqrt(np.mean(np.square(ferr)))),
-           "model": "vertical cylinder r = 20 mm on a damped bearing (I = 2e-5 kg·m², 1e-3 N·m·s/rad), two "
-                    "opposed seed-004 fingers, pseudo-stiffness F_d = k(X_0 − X_c) with k = 150 N/m (F = force of "
-                    "the finger on the object, so the paper's k(X_c − X_0) is the sensor-reaction form), X_0 "
-                    f"turned 20° about the axis in 2 s; flexion joints force-controlled (max-torque), abduction "
-                    f"position-controlled on the turned surface point; the object turned {np.degrees(psi):.1f}°."}
+    res = {
+        "angle_deg": float(np.degrees(psi)),
+        "angle_cmd_deg": float(np.degrees(PSI_END)),
+        "max_force_err_N": float(max(ferr)),
+        "rms_force_err_N": float(np.sqrt(np.mean(np.square(ferr)))),
+        "model": "vertical cylinder r = 20 mm on a damped bearing (I = 2e-5 kg·m², 1e-3 N·m·s/rad), two "
+        "opposed seed-004 fingers, pseudo-stiffness F_d = k(X_0 − X_c) with k = 150 N/m (F = force of "
+        "the finger on the object, so the paper's k(X_c − X_0) is the sensor-reaction form), X_0 "
+        f"turned 20° about the axis in 2 s; flexion joints force-controlled (max-torque), abduction "
+        f"position-controlled on the turned surface point; the object turned {np.degrees(psi):.1f}°.",
+    }
     progress(f"  rotation: {res['angle_deg']:.2f} deg, max |F_d − F_c| {res['max_force_err_N']:.3f} N")
     return res, (h[:, 0], h[:, 1], h[:, 2])

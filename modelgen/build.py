@@ -23,10 +23,10 @@ import shutil
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import modelgen
 from modelgen import outdir
@@ -34,9 +34,19 @@ from modelgen.errors import BuildError, ModelgenError, SpecError, VerificationEr
 from modelgen.outdir import shown_path
 from modelgen.spec.load import load_spec
 
-
-GENERATOR_SOURCES = ("spec", "model", "algorithms", "derive", "codegen", "ir.py", "ir_passes.py", "build.py",
-                     "rotation.py", "symbolic.py", "__init__.py")
+GENERATOR_SOURCES = (
+    "spec",
+    "model",
+    "algorithms",
+    "derive",
+    "codegen",
+    "ir.py",
+    "ir_passes.py",
+    "build.py",
+    "rotation.py",
+    "symbolic.py",
+    "__init__.py",
+)
 # support modules older generators wrote beside the packages (each package now holds its own)
 LEGACY_SUPPORT = ("_support.py", "_c_support.py")
 
@@ -103,11 +113,15 @@ def default_specs(root: Path = Path(".")) -> list[Path]:
     return sorted((root / "specs").glob("*.yaml"))
 
 
-
-
-def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False,
-          log: Callable[[str], None] = print, compile_c: bool = False,
-          error_log: Callable[[str], None] | None = None) -> BuildResult:
+def build(
+    specs: list[Path],
+    out: Path,
+    verify: bool = True,
+    force: bool = False,
+    log: Callable[[str], None] = print,
+    compile_c: bool = False,
+    error_log: Callable[[str], None] | None = None,
+) -> BuildResult:
     """Build ``specs`` into ``out``, each model atomically and independently of the others.
 
     Parameters
@@ -175,6 +189,7 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
             # the C compiler runs in the background while the next model is derived
             staged.compiling = pool.submit(_compile, staged.pkg_dir, spec.name) if compile_c else None
             return staged
+
         try:
             for i, path in enumerate(specs, 1):
                 tag, shown, name = f"[{i}/{len(specs)}]", shown_path(Path(path)), None
@@ -184,7 +199,7 @@ def build(specs: list[Path], out: Path, verify: bool = True, force: bool = False
                     staged = start(spec, shown, tag)
                     if staged is not None:
                         pending.append(staged)
-                except Exception as exc:  # noqa: BLE001 (isolation: report it, go on with the next spec)
+                except Exception as exc:
                     _report(exc, tag, shown if name is None else name, error_log or log, result)
                 while len(pending) > 2:
                     _finish(pending.pop(0), verify, log, result, error_log or log)
@@ -230,6 +245,7 @@ def _urdf_sha(spec) -> str | None:
     if spec.urdf is None:
         return None
     from modelgen.spec.urdf import resolve_urdf
+
     return hashlib.sha256(resolve_urdf(spec.urdf, Path(spec.source).resolve()).read_bytes()).hexdigest()
 
 
@@ -243,8 +259,13 @@ def _output_state(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str
         return "damaged: manifest.json"
     generator = man.get("generator") if isinstance(man, dict) else None
     files = man.get("files") if isinstance(man, dict) else None
-    if not (isinstance(generator, dict) and isinstance(files, dict) and man.get("spec_sha256") == sha
-            and man.get("urdf_sha256") == urdf_sha and generator.get("fingerprint") == fingerprint):
+    if not (
+        isinstance(generator, dict)
+        and isinstance(files, dict)
+        and man.get("spec_sha256") == sha
+        and man.get("urdf_sha256") == urdf_sha
+        and generator.get("fingerprint") == fingerprint
+    ):
         return "stale"  # manifests written before the "files" list count as stale
     for name, digest in sorted(files.items()):
         try:
@@ -259,6 +280,7 @@ def _output_state(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str
 def _write_support(out: Path) -> None:
     """The output folder's ``__init__.py`` (``from <out> import <name>``)."""
     from modelgen.codegen.package import top_init_text
+
     outdir.atomic_write(out / "__init__.py", top_init_text())
 
 
@@ -295,13 +317,15 @@ class _Staged:
 def _stage(spec, out: Path, fingerprint: str, urdf_sha, tag: str) -> _Staged:
     """Derive ``spec`` and write its package into a fresh staging folder inside ``out``."""
     from modelgen.codegen.package import package_files
-    from modelgen.derive.describe import describe
     from modelgen.derive import derive
+    from modelgen.derive.describe import describe
+
     t0 = time.perf_counter()
 
     def progress(kernel):
         if sys.stdout.isatty():
             print(f"\r{tag} {spec.name}: deriving {kernel:<40}", end="", flush=True)
+
     try:
         model = derive(spec, progress)
     except (ValueError, NotImplementedError, RuntimeError) as exc:
@@ -334,28 +358,39 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult, error_log) -> N
             ops = sum(r.op_count for r in model.routines)
             if verify:
                 from modelgen.crosscheck.verify import error_table, failures, verify_package
+
                 pkg = import_staged(st.stage, spec.name)
                 errors = verify_package(pkg, spec)
                 if c_ok:  # the C backend passes the same gate
                     errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
                 bad = failures(errors)
                 if bad:
-                    raise VerificationError(f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
-                                            f"use --no-verify to write it anyway\n{error_table(bad)}")
+                    raise VerificationError(
+                        f"{spec.name} disagrees with Pinocchio (relative error > 1e-9); "
+                        f"use --no-verify to write it anyway\n{error_table(bad)}"
+                    )
             t_verify = time.perf_counter() - t1
             outdir.kill_point("verified")
             outdir.swap(st.pkg_dir, st.out / spec.name)
         finally:
             shutil.rmtree(st.stage, ignore_errors=True)  # the staging folder, now holding the old package
-    except Exception as exc:  # noqa: BLE001 (isolation, see build)
+    except Exception as exc:
         _report(exc, st.tag, spec.name, error_log, result)
         return
-    log(f"{st.tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {st.t_derive:.2f} s"
+    log(
+        f"{st.tag} {spec.name}: {len(model.routines)} kernels, {ops} ops, derived in {st.t_derive:.2f} s"
         + (f", verified in {t_verify:.2f} s" if verify else ", NOT verified (--no-verify)")
-        + f"; {c_note}" + (f" in {t_c:.2f} s" if c_ok else ""))
+        + f"; {c_note}"
+        + (f" in {t_c:.2f} s" if c_ok else "")
+    )
     result.built.append(spec.name)
-    result.timings[spec.name] = {"derive_s": st.t_derive, "verify_s": t_verify, "compile_s": t_c,
-                                 "kernels": len(model.routines), "ops": ops}
+    result.timings[spec.name] = {
+        "derive_s": st.t_derive,
+        "verify_s": t_verify,
+        "compile_s": t_c,
+        "kernels": len(model.routines),
+        "ops": ops,
+    }
 
 
 def import_staged(folder: Path, name: str):
@@ -378,8 +413,9 @@ def import_staged(folder: Path, name: str):
     top = f"{name}_{hashlib.sha256(str(pkg_dir).encode()).hexdigest()[:12]}"
     for key in [k for k in sys.modules if k == top or k.startswith(top + ".")]:
         del sys.modules[key]  # a rebuilt package in the same folder is imported afresh
-    spec = importlib.util.spec_from_file_location(top, pkg_dir / "__init__.py",
-                                                  submodule_search_locations=[str(pkg_dir)])
+    spec = importlib.util.spec_from_file_location(
+        top, pkg_dir / "__init__.py", submodule_search_locations=[str(pkg_dir)]
+    )
     module = importlib.util.module_from_spec(spec)
     sys.modules[top] = module
     try:
@@ -414,6 +450,7 @@ def compile_package(folder, name: str) -> tuple[bool, str]:
     """
     from modelgen.codegen import c_runtime
     from modelgen.codegen.c_printer import c_identifier
+
     folder = Path(folder)
     cname = c_identifier(name)
     try:

@@ -33,9 +33,15 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--states", type=_positive_int, default=20, help="random states to compare (default 20)")
     s = sub.add_parser("show", help="print a spec's symbols, parameters and equations M, C, G")
     s.add_argument("spec", type=Path)
-    s.add_argument("--format", choices=("markdown", "latex"), default="markdown", help="output format (default markdown)")
-    s.add_argument("--generated", type=Path, default=Path("generated"),
-                   help="generated folder whose manifest may hold base parameters (default generated/)")
+    s.add_argument(
+        "--format", choices=("markdown", "latex"), default="markdown", help="output format (default markdown)"
+    )
+    s.add_argument(
+        "--generated",
+        type=Path,
+        default=Path("generated"),
+        help="generated folder whose manifest may hold base parameters (default generated/)",
+    )
     e = sub.add_parser("experiment", help="run a paper experiment in simulation, write NAME.json, NAME.md, plots")
     e.add_argument("name", help="experiment name (see 'modelgen experiment --list')", nargs="?")
     e.add_argument("--out", type=Path, default=Path("out/experiments"), help="output folder (default out/experiments)")
@@ -78,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _build(args) -> int:
     from modelgen.build import build, default_specs
+
     specs = args.specs or default_specs()
     if not specs:
         print("error: no specs given and none found in specs/*.yaml", file=sys.stderr)
@@ -90,8 +97,15 @@ def _build(args) -> int:
     present = [s for s in specs if s not in missing]
     if not present:
         return 2
-    res = build(present, args.out, verify=not args.no_verify, force=args.force, compile_c=not args.no_c,
-                log=_progress, error_log=_failure)
+    res = build(
+        present,
+        args.out,
+        verify=not args.no_verify,
+        force=args.force,
+        compile_c=not args.no_c,
+        log=_progress,
+        error_log=_failure,
+    )
     print(f"built {len(res.built)}, up to date {len(res.skipped)}, failed {len(res.failed) + len(missing)}")
     if res.spec_errors or missing:
         return 2
@@ -110,9 +124,11 @@ def _failure(line: str) -> None:
 
 def _verify(args) -> int:
     import tempfile
+
     from modelgen.build import build, import_staged, shown_path
     from modelgen.crosscheck.verify import error_table, verify_package
     from modelgen.spec.load import load_spec
+
     spec = load_spec(args.spec, shown_path(args.spec))
     with tempfile.TemporaryDirectory() as tmp:
         res = build([args.spec], Path(tmp), verify=False, log=lambda m: None)
@@ -125,6 +141,7 @@ def _verify(args) -> int:
 
 def _show(args) -> int:
     from modelgen.show import show
+
     if not args.spec.is_file():
         print(f"error: {args.spec}: no such spec file", file=sys.stderr)
         return 2
@@ -136,14 +153,17 @@ def _experiment(args) -> int:
     # experiments/ sits beside the toolchain (it uses runtime/); imported lazily so modelgen
     # itself never depends on it
     import importlib
+
     try:
         experiments = importlib.import_module("experiments")
     except ModuleNotFoundError as exc:
         if exc.name != "experiments":
             raise
-        raise ModelgenError("'modelgen experiment' needs the experiments package (the repository's "
-                            "top-level experiments/ folder): install the repository (pip install -e .) "
-                            "or run from its root") from None
+        raise ModelgenError(
+            "'modelgen experiment' needs the experiments package (the repository's "
+            "top-level experiments/ folder): install the repository (pip install -e .) "
+            "or run from its root"
+        ) from None
     if args.list or not args.name:
         print("\n".join(experiments.names()) or "(no experiments registered)")
         return 0 if args.list else 2

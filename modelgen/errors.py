@@ -7,7 +7,7 @@ to the culprit. The CLI prints ``str(error)`` and exits 2 without a traceback.
 from __future__ import annotations
 
 import difflib
-from typing import Iterable
+from collections.abc import Iterable
 
 
 class ModelgenError(Exception):
@@ -64,7 +64,7 @@ def printable(text: str, limit: int) -> str:
     """
     if not text.isprintable():
         text = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def short(value) -> str:

@@ -14,13 +14,32 @@ import casadi as ca
 
 # CasADi op code -> IR op name and arity. Anything else is rejected at lowering time.
 _OPS = {
-    ca.OP_ASSIGN: ("assign", 1), ca.OP_ADD: ("add", 2), ca.OP_SUB: ("sub", 2), ca.OP_MUL: ("mul", 2),
-    ca.OP_DIV: ("div", 2), ca.OP_NEG: ("neg", 1), ca.OP_EXP: ("exp", 1), ca.OP_LOG: ("log", 1),
-    ca.OP_POW: ("pow", 2), ca.OP_CONSTPOW: ("pow", 2), ca.OP_SQRT: ("sqrt", 1), ca.OP_SQ: ("sq", 1),
-    ca.OP_TWICE: ("twice", 1), ca.OP_SIN: ("sin", 1), ca.OP_COS: ("cos", 1), ca.OP_TAN: ("tan", 1),
-    ca.OP_ASIN: ("asin", 1), ca.OP_ACOS: ("acos", 1), ca.OP_ATAN: ("atan", 1), ca.OP_ATAN2: ("atan2", 2),
-    ca.OP_SIGN: ("sign", 1), ca.OP_FABS: ("fabs", 1), ca.OP_TANH: ("tanh", 1), ca.OP_INV: ("inv", 1),
-    ca.OP_FMIN: ("fmin", 2), ca.OP_FMAX: ("fmax", 2),
+    ca.OP_ASSIGN: ("assign", 1),
+    ca.OP_ADD: ("add", 2),
+    ca.OP_SUB: ("sub", 2),
+    ca.OP_MUL: ("mul", 2),
+    ca.OP_DIV: ("div", 2),
+    ca.OP_NEG: ("neg", 1),
+    ca.OP_EXP: ("exp", 1),
+    ca.OP_LOG: ("log", 1),
+    ca.OP_POW: ("pow", 2),
+    ca.OP_CONSTPOW: ("pow", 2),
+    ca.OP_SQRT: ("sqrt", 1),
+    ca.OP_SQ: ("sq", 1),
+    ca.OP_TWICE: ("twice", 1),
+    ca.OP_SIN: ("sin", 1),
+    ca.OP_COS: ("cos", 1),
+    ca.OP_TAN: ("tan", 1),
+    ca.OP_ASIN: ("asin", 1),
+    ca.OP_ACOS: ("acos", 1),
+    ca.OP_ATAN: ("atan", 1),
+    ca.OP_ATAN2: ("atan2", 2),
+    ca.OP_SIGN: ("sign", 1),
+    ca.OP_FABS: ("fabs", 1),
+    ca.OP_TANH: ("tanh", 1),
+    ca.OP_INV: ("inv", 1),
+    ca.OP_FMIN: ("fmin", 2),
+    ca.OP_FMAX: ("fmax", 2),
 }
 ARITHMETIC = {name for name, _ in _OPS.values()} - {"assign"}
 
@@ -159,8 +178,9 @@ class Routine:
         return {ins.index[1] for ins in self.body if ins.op == "output" and ins.index[0] == k}
 
 
-def lower(name: str, inputs: list[tuple[Arg, ca.SX]], outputs: list[tuple[Arg, ca.SX]], doc: str = "",
-          api: Api | None = None) -> Routine:
+def lower(
+    name: str, inputs: list[tuple[Arg, ca.SX]], outputs: list[tuple[Arg, ca.SX]], doc: str = "", api: Api | None = None
+) -> Routine:
     """Lower SX expressions to a :class:`Routine` (CSE, then CasADi's register allocation).
 
     Parameters
@@ -189,8 +209,12 @@ def lower(name: str, inputs: list[tuple[Arg, ca.SX]], outputs: list[tuple[Arg, c
         The graph has a CasADi operation with no IR equivalent.
     """
     exprs = ca.cse([_as_matrix(e, a) for a, e in outputs])
-    fn = ca.Function("routine", [s for _, s in inputs], exprs,  # the IR name is ours: CasADi restricts its own
-                     {"cse": True} if _has_cse_option() else {})
+    fn = ca.Function(
+        "routine",
+        [s for _, s in inputs],
+        exprs,  # the IR name is ours: CasADi restricts its own
+        {"cse": True} if _has_cse_option() else {},
+    )
     body = []
     sparsities = [fn.sparsity_out(k) for k in range(fn.n_out())]
     for k in range(fn.n_instructions()):

@@ -25,8 +25,8 @@ import secrets
 import shutil
 import signal
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 from modelgen.errors import BuildError
 
@@ -57,7 +57,6 @@ def shown_path(path: Path) -> str:
         return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
     except ValueError:
         return str(path)
-
 
 
 def prepare_out(out: Path) -> Path:
@@ -240,7 +239,7 @@ def swap(new: Path, target: Path) -> None:
     kill_point("exchanged")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _renameat2() -> Callable | None:
     """Linux ``renameat2``: the libc wrapper (glibc >= 2.28), else ``syscall(SYS_renameat2, ...)``, else None."""
     if not sys.platform.startswith("linux"):

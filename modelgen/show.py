@@ -35,6 +35,7 @@ LARGE_ENTRIES = 3  # entries printed per matrix for a large model
 LARGE_CHARS = 3000  # longest entry printed for a large model (longer ones end in " …")
 LARGE_TREE = 4000  # entries whose expression tree (CSE undone) is larger are not printed
 
+
 def model_equations(spec) -> dict:
     """Derive M, C and G of a spec as SymPy matrices.
 
@@ -54,8 +55,11 @@ def model_equations(spec) -> dict:
     local = link_placements(tree, sym.q)
     world = world_placements(tree, local)
     M = mass_matrix(tree, local)
-    terms = {"M": (M, ("q",)), "C": (coriolis_matrix(M, sym.q, sym.qd), ("q", "qd")),
-             "G": (gravity_vector(tree, world, sym.q), ("q",))}
+    terms = {
+        "M": (M, ("q",)),
+        "C": (coriolis_matrix(M, sym.q, sym.qd), ("q", "qd")),
+        "G": (gravity_vector(tree, world, sym.q), ("q",)),
+    }
     params = list(spec.parameters)
     taken = set(params)
     stems = []  # joint names as symbol names: ASCII identifiers, distinct from each other and from p
@@ -124,24 +128,32 @@ def show(spec_path: Path, fmt: str = "markdown", generated: Path = Path("generat
     small = n <= SIMPLIFY_MAX_NQ and sum(eq["ops"].values()) <= SIMPLIFY_MAX_OPS
     tex = fmt == "latex"
     names = {qd: rf"\dot{{{sp.latex(q)}}}" for q, qd in zip(eq["q"], eq["qd"])}
-    lines = [f"# {spec.name}: equations of motion", "", markdown(spec.description), "",
-             "M(q) q̈ + C(q, q̇) q̇ + G(q) + friction(q̇) = τ, full joint coordinates, SI units.", ""]
+    lines = [
+        f"# {spec.name}: equations of motion",
+        "",
+        markdown(spec.description),
+        "",
+        "M(q) q̈ + C(q, q̇) q̇ + G(q) + friction(q̇) = τ, full joint coordinates, SI units.",
+        "",
+    ]
     lines += ["## Symbols", "", "| symbol | meaning |", "|---|---|"]
     for j, (qs, qds) in enumerate(zip(eq["q"], eq["qd"])):
-        lines.append(f"| `{qs}`, `{qds}` | position and rate of joint {markdown(eq['tree'].joint_names[j])} "
-                     f"({eq['tree'].moving_joints[j].type}) |")
+        lines.append(
+            f"| `{qs}`, `{qds}` | position and rate of joint {markdown(eq['tree'].joint_names[j])} "
+            f"({eq['tree'].moving_joints[j].type}) |"
+        )
     lines += ["", "## Parameters", "", "| name | default |", "|---|---|"]
     lines += [f"| `{k}` | {float(evaluate(v, spec.parameters)):.6g} |" for k, v in spec.parameters.items()]
     lines += ["", f"Gravity: {tuple(float(evaluate(g, spec.parameters)) for g in spec.gravity)} m/s²", ""]
     lines.append(f"Operations after CSE: M {eq['ops']['M']}, C {eq['ops']['C']}, G {eq['ops']['G']}.")
     if not small:
-        lines.append(f"Large model: the first {LARGE_ENTRIES} entries of each term are printed as derived, "
-                     f"unsimplified.")
+        lines.append(
+            f"Large model: the first {LARGE_ENTRIES} entries of each term are printed as derived, unsimplified."
+        )
     for name in ("M", "C", "G"):
         lines += ["", f"## {name}", ""]
         mat = eq[name]
-        entries = [(i, j) for i in range(mat.shape[0]) for j in range(mat.shape[1])
-                   if name != "M" or j >= i]
+        entries = [(i, j) for i in range(mat.shape[0]) for j in range(mat.shape[1]) if name != "M" or j >= i]
         if not small:
             entries = entries[:LARGE_ENTRIES]
         lines.append("$$\n\\begin{aligned}" if tex else "```")
@@ -179,11 +191,21 @@ def _base_parameters(manifest: Path) -> list[str]:
         if not isinstance(entry, dict) or "names" not in entry:
             continue
         expr = entry.get("expressions", {})
-        out += ["", f"## Base parameters ({kind} coordinates)", "", f"From {manifest}"
-                + ("" if entry.get("exact_in_p", True) else " (grouping valid at the default parameters only)") + ".",
-                "", "| base parameter | in spec parameters | grouping of the link parameters |", "|---|---|---|"]
-        out += [f"| `{n}` | `{expr.get(n, {}).get('parameters', '?')}` | `{expr.get(n, {}).get('theta_d', '?')}` |"
-                for n in entry["names"]]
+        out += [
+            "",
+            f"## Base parameters ({kind} coordinates)",
+            "",
+            f"From {manifest}"
+            + ("" if entry.get("exact_in_p", True) else " (grouping valid at the default parameters only)")
+            + ".",
+            "",
+            "| base parameter | in spec parameters | grouping of the link parameters |",
+            "|---|---|---|",
+        ]
+        out += [
+            f"| `{n}` | `{expr.get(n, {}).get('parameters', '?')}` | `{expr.get(n, {}).get('theta_d', '?')}` |"
+            for n in entry["names"]
+        ]
     for k in sorted(k for k in data if "base_param" in k):
         out += ["", f"## {k.replace('_', ' ').capitalize()}", "", f"From {manifest}.", "", "```"]
         v = data[k]

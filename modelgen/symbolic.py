@@ -22,16 +22,43 @@ import sympy as sp
 
 # IR op name -> SymPy function (every arithmetic op of modelgen.ir; "sincos" is handled apart).
 OPS = {
-    "add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b, "div": lambda a, b: a / b,
-    "neg": lambda a: -a, "sq": lambda a: a ** 2, "twice": lambda a: 2 * a, "inv": lambda a: 1 / a,
-    "pow": lambda a, b: a ** b, "assign": lambda a: a, "sin": sp.sin, "cos": sp.cos, "tan": sp.tan,
-    "exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt, "asin": sp.asin, "acos": sp.acos, "atan": sp.atan,
-    "atan2": sp.atan2, "tanh": sp.tanh, "fabs": sp.Abs, "sign": sp.sign, "fmin": sp.Min, "fmax": sp.Max,
+    "add": lambda a, b: a + b,
+    "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b,
+    "div": lambda a, b: a / b,
+    "neg": lambda a: -a,
+    "sq": lambda a: a**2,
+    "twice": lambda a: 2 * a,
+    "inv": lambda a: 1 / a,
+    "pow": lambda a, b: a**b,
+    "assign": lambda a: a,
+    "sin": sp.sin,
+    "cos": sp.cos,
+    "tan": sp.tan,
+    "exp": sp.exp,
+    "log": sp.log,
+    "sqrt": sp.sqrt,
+    "asin": sp.asin,
+    "acos": sp.acos,
+    "atan": sp.atan,
+    "atan2": sp.atan2,
+    "tanh": sp.tanh,
+    "fabs": sp.Abs,
+    "sign": sp.sign,
+    "fmin": sp.Min,
+    "fmax": sp.Max,
 }
 
 
-def rational(x: float, *, short_decimal: int = 0, max_den: int | None = None, rel: float = 0.0,
-             zero: float = 0.0, digits: int | None = None) -> Fraction | float:
+def rational(
+    x: float,
+    *,
+    short_decimal: int = 0,
+    max_den: int | None = None,
+    rel: float = 0.0,
+    zero: float = 0.0,
+    digits: int | None = None,
+) -> Fraction | float:
     """Return a float as an exact fraction when it is simple, else as a (rounded) float.
 
     The tests, in order: ``|x| < zero`` gives 0; a print ``repr(x)`` of at most

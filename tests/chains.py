@@ -27,9 +27,18 @@ def _inertia(rng) -> dict:
     d = m / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
     I = q @ np.diag(d) @ q.T
-    return {"mass": m, "com": rng.uniform(-0.2, 0.2, 3).round(6).tolist(),
-            "inertia": {"ixx": float(I[0, 0]), "iyy": float(I[1, 1]), "izz": float(I[2, 2]),
-                        "ixy": float(I[0, 1]), "ixz": float(I[0, 2]), "iyz": float(I[1, 2])}}
+    return {
+        "mass": m,
+        "com": rng.uniform(-0.2, 0.2, 3).round(6).tolist(),
+        "inertia": {
+            "ixx": float(I[0, 0]),
+            "iyy": float(I[1, 1]),
+            "izz": float(I[2, 2]),
+            "ixy": float(I[0, 1]),
+            "ixz": float(I[0, 2]),
+            "iyz": float(I[1, 2]),
+        },
+    }
 
 
 def chain_yaml(seed: int, n_joints: int, with_fixed: bool = True, name: str = "chain") -> str:
@@ -38,18 +47,28 @@ def chain_yaml(seed: int, n_joints: int, with_fixed: bool = True, name: str = "c
     k = 0
     for i in range(n_joints):
         if with_fixed and rng.random() < 0.2:
-            lines += [f"  - name: f{i}", "    type: fixed",
-                      f"    origin: {{xyz: {rng.uniform(-0.3, 0.3, 3).round(6).tolist()}, "
-                      f"rpy: {rng.uniform(-3, 3, 3).round(6).tolist()}}}",
-                      f"    inertial: {_inertia(rng)}"]
+            lines += [
+                f"  - name: f{i}",
+                "    type: fixed",
+                f"    origin: {{xyz: {rng.uniform(-0.3, 0.3, 3).round(6).tolist()}, "
+                f"rpy: {rng.uniform(-3, 3, 3).round(6).tolist()}}}",
+                f"    inertial: {_inertia(rng)}",
+            ]
         jtype = "prismatic" if rng.random() < 0.25 else "revolute"
-        lines += [f"  - name: j{k}", f"    type: {jtype}", f"    axis: {_unit(rng)}",
-                  f"    origin: {{xyz: {rng.uniform(-0.3, 0.3, 3).round(6).tolist()}, "
-                  f"rpy: {rng.uniform(-3, 3, 3).round(6).tolist()}}}",
-                  f"    inertial: {_inertia(rng)}",
-                  f"    friction: {{viscous: {rng.uniform(0, 0.1):.4f}, coulomb: {rng.uniform(0, 0.1):.4f}}}"]
+        lines += [
+            f"  - name: j{k}",
+            f"    type: {jtype}",
+            f"    axis: {_unit(rng)}",
+            f"    origin: {{xyz: {rng.uniform(-0.3, 0.3, 3).round(6).tolist()}, "
+            f"rpy: {rng.uniform(-3, 3, 3).round(6).tolist()}}}",
+            f"    inertial: {_inertia(rng)}",
+            f"    friction: {{viscous: {rng.uniform(0, 0.1):.4f}, coulomb: {rng.uniform(0, 0.1):.4f}}}",
+        ]
         k += 1
-    lines += ["frames:", f"  - {{name: tip, parent: j{k - 1}_link, xyz: {rng.uniform(-0.2, 0.2, 3).round(6).tolist()}}}"]
+    lines += [
+        "frames:",
+        f"  - {{name: tip, parent: j{k - 1}_link, xyz: {rng.uniform(-0.2, 0.2, 3).round(6).tolist()}}}",
+    ]
     return "\n".join(lines) + "\n"
 
 

@@ -29,6 +29,7 @@ def build_and_import(spec_path: Path, out: Path, verify: bool = False):
     """Build one spec into ``out`` (no log) and import the generated package."""
     from modelgen.build import build, import_staged
     from modelgen.spec.load import load_spec
+
     res = build([spec_path], out, verify=verify, log=lambda m: None)
     assert not res.failed, res.failed
     name = load_spec(spec_path).name
@@ -38,9 +39,11 @@ def build_and_import(spec_path: Path, out: Path, verify: bool = False):
 @pytest.fixture
 def build_spec(tmp_path):
     """``build_spec(yaml_text) -> module``: write, build (no gate) and import a spec."""
+
     def _build(text: str, verify: bool = False):
         k = next(_counter)
         spec = tmp_path / f"spec{k}.yaml"
         spec.write_text(text)
         return build_and_import(spec, tmp_path / f"gen{k}", verify=verify), spec
+
     return _build

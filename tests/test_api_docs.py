@@ -38,9 +38,13 @@ def _controllers():
     out = []
     for path in sorted((ROOT / "runtime" / "controllers").glob("*.py")):
         mod = importlib.import_module(f"runtime.controllers.{path.stem}")
-        for n, cls in vars(mod).items():
-            if inspect.isclass(cls) and cls.__module__ == mod.__name__ and hasattr(cls, "reset") \
-                    and "ref" in inspect.signature(getattr(cls, "update", lambda: None)).parameters:
+        for _name, cls in vars(mod).items():
+            if (
+                inspect.isclass(cls)
+                and cls.__module__ == mod.__name__
+                and hasattr(cls, "reset")
+                and "ref" in inspect.signature(getattr(cls, "update", lambda: None)).parameters
+            ):
                 out.append(cls)  # a controller: update(t, y, ref) (observers have other signatures)
     return out
 

@@ -18,8 +18,11 @@ SPECS = default_specs(ROOT)
 
 
 def _files(folder: Path) -> dict[str, bytes]:
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".so", ".o")}
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".so", ".o")
+    }
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +75,7 @@ def test_failed_verification_leaves_previous_output(tmp_path, monkeypatch):
     before = _files(out)
     spec.write_text(spec.read_text().replace("r1: 0.3", "r1: 0.4"))
     import modelgen.crosscheck.verify as verify
+
     monkeypatch.setattr(verify, "verify_package", lambda *a, **k: {"M": 1.0})
     res = build([spec], out, log=lambda m: None)
     assert "seed003_planar_arm" in res.failed and "disagrees with Pinocchio" in res.failed["seed003_planar_arm"]
@@ -89,6 +93,7 @@ def test_failed_derivation_leaves_previous_output(tmp_path, monkeypatch):
 
     def boom(*a, **k):
         raise VerificationError("simulated failure while writing")
+
     monkeypatch.setattr(package, "package_files", boom)
     res = build([spec], out, force=True, log=lambda m: None)
     assert res.failed
@@ -96,17 +101,20 @@ def test_failed_derivation_leaves_previous_output(tmp_path, monkeypatch):
 
 
 def test_generated_imports_without_sympy_or_casadi():
-    code = ("import sys, numpy as np\n"
-            "from generated import seed000_finger as f, panda\n"
-            "f.M(np.zeros(f.NQ)); panda.tau(np.zeros(7), np.zeros(7), np.zeros(7))\n"
-            "bad = [m for m in ('sympy', 'casadi', 'modelgen', 'pinocchio') if m in sys.modules]\n"
-            "assert not bad, bad\n")
+    code = (
+        "import sys, numpy as np\n"
+        "from generated import seed000_finger as f, panda\n"
+        "f.M(np.zeros(f.NQ)); panda.tau(np.zeros(7), np.zeros(7), np.zeros(7))\n"
+        "bad = [m for m in ('sympy', 'casadi', 'modelgen', 'pinocchio') if m in sys.modules]\n"
+        "assert not bad, bad\n"
+    )
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
 
 
 def test_manifest_lists_kernels_and_hash():
     man = json.loads((ROOT / "generated/seed000_finger/manifest.json").read_text())
     import hashlib
+
     assert man["spec_sha256"] == hashlib.sha256((ROOT / "specs/seed000_finger.yaml").read_bytes()).hexdigest()
     names = {k["name"] for k in man["kernels"]}
     assert {"M", "C", "G", "tau", "friction", "M_drive", "M_reduced", "fk_tip", "jacobian_tip"} <= names
@@ -124,8 +132,12 @@ def test_build_cli_reports_and_skips(tmp_path):
 
 
 def test_verify_cli_prints_table():
-    r = subprocess.run([sys.executable, "-m", "modelgen", "verify", "specs/seed003_planar_arm.yaml", "--states", "3"],
-                       cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "modelgen", "verify", "specs/seed003_planar_arm.yaml", "--states", "3"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert "| M |" in r.stdout and "yes" in r.stdout
 
@@ -138,8 +150,10 @@ def test_legacy_shared_support_is_removed_once_no_package_needs_it(tmp_path):
     spec.write_text((ROOT / "specs/seed003_planar_arm.yaml").read_text())
     out = tmp_path / "gen"
     out.mkdir()
-    legacy = {"_support.py": '"""Argument checks ...\n\nDO NOT EDIT: written by modelgen.\n"""\n',
-              "_c_support.py": '"""DO NOT EDIT: copied by modelgen build from modelgen/codegen/c_runtime.py.\n"""\n'}
+    legacy = {
+        "_support.py": '"""Argument checks ...\n\nDO NOT EDIT: written by modelgen.\n"""\n',
+        "_c_support.py": '"""DO NOT EDIT: copied by modelgen build from modelgen/codegen/c_runtime.py.\n"""\n',
+    }
     for name, text in legacy.items():
         (out / name).write_text(text)
     old = out / "old_model"  # an older package whose spec is not built this time
@@ -165,16 +179,20 @@ def test_a_model_named_like_a_package_module_is_no_neighbour_problem(tmp_path):
         specs.append(path)
     out = tmp_path / "models"
     assert sorted(build(specs, out, verify=False, log=lambda m: None).built) == ["c_backend", "kernels", "support"]
-    code = ("import numpy as np\nfrom models import support, c_backend, kernels\n"
-            "print(float(abs(support.M(np.ones(2)) - kernels.M(np.ones(2))).max()), c_backend.NAME)")
+    code = (
+        "import numpy as np\nfrom models import support, c_backend, kernels\n"
+        "print(float(abs(support.M(np.ones(2)) - kernels.M(np.ones(2))).max()), c_backend.NAME)"
+    )
     res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert res.stdout.split() == ["0.0", "c_backend"]
 
 
 def test_printers_are_found_by_name_in_a_fresh_process():
-    code = ("from modelgen.codegen import printer\n"
-            "print(printer('c').name, printer('numpy').name)\n"
-            "try:\n    printer('fortran')\nexcept KeyError as e:\n    print('unknown' in str(e))\n")
+    code = (
+        "from modelgen.codegen import printer\n"
+        "print(printer('c').name, printer('numpy').name)\n"
+        "try:\n    printer('fortran')\nexcept KeyError as e:\n    print('unknown' in str(e))\n"
+    )
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert res.stdout.split() == ["c", "numpy", "True"]

@@ -22,8 +22,8 @@ import pytest
 
 import modelgen.outdir as mb
 from modelgen.build import build, import_staged
-from modelgen.outdir import KILL_PHASES, out_lock
 from modelgen.cli import main
+from modelgen.outdir import KILL_PHASES, out_lock
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME, NAME_B = "seed003_planar_arm", "arm_b"
@@ -40,8 +40,11 @@ def _spec(path: Path, r1: str = "0.3", name: str = NAME) -> Path:
 
 
 def _tree(folder: Path) -> dict[str, bytes]:
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".so"}
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".so"
+    }
 
 
 def _cmd(spec: Path, out: Path, *extra: str) -> list[str]:
@@ -60,9 +63,16 @@ def refs(tmp_path_factory):
     old, new, old_b = _spec(d / "old.yaml"), _spec(d / "new.yaml", "0.35"), _spec(d / "b.yaml", name=NAME_B)
     assert not build([old, old_b], d / "old", **QUIET).failed
     assert not build([new], d / "new", **QUIET).failed
-    return SimpleNamespace(old_spec=old, new_spec=new, b_spec=old_b, old_out=d / "old", new_out=d / "new",
-                           old=_tree(d / "old" / NAME), new=_tree(d / "new" / NAME),
-                           support={f: (d / "new" / f).read_bytes() for f in SUPPORT})
+    return SimpleNamespace(
+        old_spec=old,
+        new_spec=new,
+        b_spec=old_b,
+        old_out=d / "old",
+        new_out=d / "new",
+        old=_tree(d / "old" / NAME),
+        new=_tree(d / "new" / NAME),
+        support={f: (d / "new" / f).read_bytes() for f in SUPPORT},
+    )
 
 
 def _old_copy(refs, dest: Path) -> Path:
@@ -71,7 +81,7 @@ def _old_copy(refs, dest: Path) -> Path:
 
 
 def _state(out: Path, refs) -> str:
-    """"old" or "new": ``out/<name>`` is intact (manifest hashes), importable and equal to that build."""
+    """ "old" or "new": ``out/<name>`` is intact (manifest hashes), importable and equal to that build."""
     pkg = out / NAME
     man = json.loads((pkg / "manifest.json").read_text())
     assert set(man["files"]) | {"manifest.json"} == set(_tree(pkg))
@@ -126,8 +136,9 @@ def test_kill_at_phase_leaves_old_or_new_package(tmp_path, refs, phase):
 @pytest.mark.parametrize("delay", [0.3, 0.55, 0.8, 1.05])
 def test_kill_at_random_time_leaves_old_or_new_package(tmp_path, refs, delay):
     out = _killed_case(tmp_path, refs)
-    proc = subprocess.Popen(_cmd(refs.new_spec, out), cwd=ROOT, env=_env(),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        _cmd(refs.new_spec, out), cwd=ROOT, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     time.sleep(delay)
     proc.kill()
     proc.wait()
@@ -169,6 +180,7 @@ def test_reader_never_sees_the_package_missing(tmp_path, refs):
                     json.loads(manifest.read_bytes())
                 except (OSError, ValueError):
                     seen["bad manifest"] += 1
+
     thread = threading.Thread(target=reader)
     thread.start()
     try:
@@ -184,8 +196,17 @@ def test_reader_never_sees_the_package_missing(tmp_path, refs):
 @pytest.mark.parametrize("start", ["old build", "empty"])
 def test_two_builds_into_one_folder_serialize(tmp_path, refs, start):
     out = _old_copy(refs, tmp_path / "gen") if start == "old build" else tmp_path / "gen"
-    procs = [subprocess.Popen(_cmd(refs.new_spec, out, "--force", "--no-verify"), cwd=ROOT, env=_env(),
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            _cmd(refs.new_spec, out, "--force", "--no-verify"),
+            cwd=ROOT,
+            env=_env(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
     runs = [(p.communicate(), p.returncode) for p in procs]
     for (stdout, stderr), rc in runs:
         assert rc == 0 and "Directory not empty" not in stderr + stdout and "Traceback" not in stderr, stdout + stderr
@@ -198,8 +219,14 @@ def test_two_builds_into_one_folder_serialize(tmp_path, refs, start):
 def test_a_build_waits_for_the_lock(tmp_path, refs):
     out = _old_copy(refs, tmp_path / "gen")
     with out_lock(out, log=lambda m: pytest.fail("the lock is free: must not wait")):
-        proc = subprocess.Popen(_cmd(refs.new_spec, out, "--no-verify"), cwd=ROOT, env=_env(),
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        proc = subprocess.Popen(
+            _cmd(refs.new_spec, out, "--no-verify"),
+            cwd=ROOT,
+            env=_env(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         timer = threading.Timer(60, proc.kill)  # no hang if it never says it waits
         timer.daemon = True
         timer.start()
@@ -249,6 +276,7 @@ def _delete(name: str):
     def damage(pkg: Path) -> str:
         (pkg / name).unlink()
         return name
+
     return damage
 
 
@@ -279,6 +307,7 @@ def test_damaged_output_is_rebuilt(tmp_path, refs, damage):
 
 def test_compile_package_survives_missing_c_files(tmp_path, refs):
     from modelgen.build import compile_package
+
     pkg = tmp_path / NAME
     shutil.copytree(refs.new_out / NAME, pkg)
     (pkg / f"{NAME}.c").unlink()
@@ -288,12 +317,14 @@ def test_compile_package_survives_missing_c_files(tmp_path, refs):
 
 def _crash_for(monkeypatch, name: str, exc: BaseException) -> None:
     import modelgen.derive as derive_module
+
     real = derive_module.derive
 
     def derive(spec, *a, **k):
         if spec.name == name:
             raise exc
         return real(spec, *a, **k)
+
     monkeypatch.setattr(derive_module, "derive", derive)
 
 
@@ -321,6 +352,7 @@ def test_a_crash_after_staging_keeps_the_previous_package(tmp_path, refs, monkey
 
     def swap(new, target):
         raise ZeroDivisionError("swap")
+
     monkeypatch.setattr(mb, "swap", swap)
     res = build([refs.new_spec], out, **QUIET)
     assert res.failed[NAME].startswith("internal error (please report): ZeroDivisionError: swap (at ")

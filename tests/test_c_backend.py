@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import STRICT
+
 from modelgen.build import build, default_specs, import_staged
 from modelgen.codegen import c_runtime
 from modelgen.codegen.c_printer import print_function, signature
 from modelgen.crosscheck.verify import failures, verify_package
-from modelgen.ir_passes import hoist_input_trig
 from modelgen.derive import derive
+from modelgen.ir_passes import hoist_input_trig
 from modelgen.spec.load import load_spec
 from tests.chains import chain_yaml
 
@@ -101,6 +101,7 @@ def shipped(tmp_path_factory):
     res = build(SPECS, out, verify=False, log=lambda m: None)
     assert not res.failed, res.failed
     from concurrent.futures import ThreadPoolExecutor
+
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(lambda name: _compile_strict(out / name, name, CC), res.built))
     return out, res.built
@@ -115,6 +116,7 @@ def _agree(ours, ref, what):
 def test_golden_pendulum_gravity_text():
     """Exact text of one tiny routine (STYLE: generated code tested as text and by compiling)."""
     import tempfile
+
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "pendulum.yaml"
         path.write_text(PENDULUM)
@@ -196,14 +198,26 @@ def test_nan_and_inf_propagate(shipped):
 def _driver(prefix: str, routines, n_states: int) -> str:
     """C program calling every kernel, single and batch, on random, NaN and inf states; every
     buffer is malloc'ed to its exact size so AddressSanitizer sees any out-of-bounds access."""
-    lines = ["#include <math.h>", "#include <stdio.h>", "#include <stdlib.h>", f'#include "{prefix}.h"', "",
-             "static double rnd(unsigned long *s) { *s = *s * 6364136223846793005UL + 1442695040888963407UL;"
-             " return ((double)(*s >> 11) / 9007199254740992.0 - 0.5) * 6.3; }",
-             "static double *buf(size_t n, unsigned long *s, double bad) { size_t i; double *b = malloc(n * sizeof *b);"
-             " for (i = 0; i < n; ++i) b[i] = (bad != 0.0 && i % 3 == 0) ? bad : rnd(s); return b; }", "",
-             "int main(void)", "{", "    unsigned long s = 1;", "    double sum = 0.0;", "    int k;",
-             "    double bads[3] = {0.0, NAN, INFINITY};", f"    size_t N = {n_states};",
-             "    for (k = 0; k < 3; ++k) {"]
+    lines = [
+        "#include <math.h>",
+        "#include <stdio.h>",
+        "#include <stdlib.h>",
+        f'#include "{prefix}.h"',
+        "",
+        "static double rnd(unsigned long *s) { *s = *s * 6364136223846793005UL + 1442695040888963407UL;"
+        " return ((double)(*s >> 11) / 9007199254740992.0 - 0.5) * 6.3; }",
+        "static double *buf(size_t n, unsigned long *s, double bad) { size_t i; double *b = malloc(n * sizeof *b);"
+        " for (i = 0; i < n; ++i) b[i] = (bad != 0.0 && i % 3 == 0) ? bad : rnd(s); return b; }",
+        "",
+        "int main(void)",
+        "{",
+        "    unsigned long s = 1;",
+        "    double sum = 0.0;",
+        "    int k;",
+        "    double bads[3] = {0.0, NAN, INFINITY};",
+        f"    size_t N = {n_states};",
+        "    for (k = 0; k < 3; ++k) {",
+    ]
     for r in routines:
         sizes = [a.size for a in r.inputs]
         osz = r.outputs[0].size
@@ -211,8 +225,9 @@ def _driver(prefix: str, routines, n_states: int) -> str:
         lines.append("    {")
         lines += [f"        double *{v} = buf(N * {n}, &s, bads[k]);" for v, n in zip(ins, sizes)]
         lines.append(f"        double *o = malloc(N * {osz} * sizeof *o);")
-        lines.append(f"        {prefix}_{r.name}_batch(N, " + ", ".join(f"{v}, {n}" for v, n in zip(ins, sizes))
-                     + ", o);")
+        lines.append(
+            f"        {prefix}_{r.name}_batch(N, " + ", ".join(f"{v}, {n}" for v, n in zip(ins, sizes)) + ", o);"
+        )
         lines.append(f"        {prefix}_{r.name}(" + ", ".join(ins) + ", o);")
         lines.append(f"        sum += o[N * {osz} - 1];")
         lines += [f"        free({v});" for v in ins] + ["        free(o);", "    }"]
@@ -227,9 +242,23 @@ def test_sanitizers_report_nothing_on_10000_states(shipped, tmp_path, name):
     model = derive(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml"))
     (tmp_path / "driver.c").write_text(_driver(name, model.routines, 10_000))
     exe = tmp_path / "driver"
-    subprocess.run([*CC, "-std=c99", "-O0", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
-                    f"-I{folder}", "-o", str(exe), str(tmp_path / "driver.c"), str(folder / f"{name}.c"), "-lm"],
-                   check=True)
+    subprocess.run(
+        [
+            *CC,
+            "-std=c99",
+            "-O0",
+            "-g",
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            f"-I{folder}",
+            "-o",
+            str(exe),
+            str(tmp_path / "driver.c"),
+            str(folder / f"{name}.c"),
+            "-lm",
+        ],
+        check=True,
+    )
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
     res = subprocess.run([str(exe)], capture_output=True, text=True, env=env)
     assert res.returncode == 0 and res.stdout.strip() == "1", res.stderr[-3000:]
@@ -248,8 +277,15 @@ def test_random_chains_compile_strict_and_match_numpy(tmp_path, seed):
     pkg = import_staged(out, name)
     rng = np.random.default_rng(seed)
     Q, QD, QDD = (rng.uniform(-np.pi, np.pi, (20, pkg.NQ)) for _ in range(3))
-    for fn, args in (("M", (Q,)), ("C", (Q, QD)), ("G", (Q,)), ("tau", (Q, QD, QDD)), ("jacobian", (Q,)),
-                     ("fk", (Q,)), ("friction", (QD,))):
+    for fn, args in (
+        ("M", (Q,)),
+        ("C", (Q, QD)),
+        ("G", (Q,)),
+        ("tau", (Q, QD, QDD)),
+        ("jacobian", (Q,)),
+        ("fk", (Q,)),
+        ("friction", (QD,)),
+    ):
         _agree(getattr(pkg.c_backend, fn)(*args), getattr(pkg, fn)(*args), f"{name}.{fn}")
 
 
@@ -264,8 +300,9 @@ def test_every_example_compiles_strict(shipped):
 def test_shipped_models_compile_strict_under_clang(shipped, tmp_path):
     out, names = shipped
     for name in names:
-        subprocess.run([CLANG, *STRICT, "-c", "-o", str(tmp_path / f"{name}.o"), str(out / name / f"{name}.c")],
-                       check=True)
+        subprocess.run(
+            [CLANG, *STRICT, "-c", "-o", str(tmp_path / f"{name}.o"), str(out / name / f"{name}.c")], check=True
+        )
 
 
 def test_two_builds_give_identical_c(shipped, tmp_path):
@@ -274,7 +311,9 @@ def test_two_builds_give_identical_c(shipped, tmp_path):
     build([spec], tmp_path, verify=False, log=lambda m: None)
     for f in ("seed000_finger.h", "seed000_finger.c", "example.c", "c_backend.py"):
         assert (tmp_path / "seed000_finger" / f).read_bytes() == (out / "seed000_finger" / f).read_bytes(), f
-    assert (tmp_path / "seed000_finger" / "_c_support.py").read_bytes() == (out / "seed000_finger" / "_c_support.py").read_bytes()
+    assert (tmp_path / "seed000_finger" / "_c_support.py").read_bytes() == (
+        out / "seed000_finger" / "_c_support.py"
+    ).read_bytes()
     text = (out / "seed000_finger" / "seed000_finger.c").read_text()
     assert "DO NOT EDIT" in text.splitlines()[2] and load_spec(spec).sha256 in text.splitlines()[2]
 
@@ -284,8 +323,9 @@ def test_standalone_example_builds_with_plain_cc(shipped, tmp_path):
     name = "seed003_planar_arm"
     folder = out / name
     exe = tmp_path / "example"
-    subprocess.run([*CC, *STRICT, "-o", str(exe), str(folder / "example.c"), str(folder / f"{name}.c"), "-lm"],
-                   check=True)
+    subprocess.run(
+        [*CC, *STRICT, "-o", str(exe), str(folder / "example.c"), str(folder / f"{name}.c"), "-lm"], check=True
+    )
     assert f"cc -std=c99 -O2 -o example example.c {name}.c -lm" in (folder / "example.c").read_text()
     res = subprocess.run([str(exe)], capture_output=True, text=True, check=True)
     printed = np.array([[float(x) for x in line.split()] for line in res.stdout.splitlines()[1:]])
@@ -299,35 +339,48 @@ def test_clean_clone_compiles_on_first_use_without_casadi_or_sympy(shipped, tmp_
     into the user cache from wherever the folder lies."""
     out, _ = shipped
     models = tmp_path / "project" / "models"  # a plain folder: no __init__.py, no support modules
-    shutil.copytree(out / "seed003_planar_arm", models / "seed003_planar_arm",
-                    ignore=shutil.ignore_patterns("*.so", "__pycache__"))
-    check = ("import sys; sys.modules['casadi'] = None; sys.modules['sympy'] = None; sys.modules['modelgen'] = None\n"
-             "{imp}\n"
-             "print(a.c_backend.LIBRARY.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()))")
+    shutil.copytree(
+        out / "seed003_planar_arm", models / "seed003_planar_arm", ignore=shutil.ignore_patterns("*.so", "__pycache__")
+    )
+    check = (
+        "import sys; sys.modules['casadi'] = None; sys.modules['sympy'] = None; sys.modules['modelgen'] = None\n"
+        "{imp}\n"
+        "print(a.c_backend.LIBRARY.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()))"
+    )
     env = dict(os.environ, MODELGEN_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(tmp_path / "project"))
-    for imp, path in (("from models import seed003_planar_arm as a", tmp_path / "project"),
-                      ("import seed003_planar_arm as a", models)):
+    for imp, path in (
+        ("from models import seed003_planar_arm as a", tmp_path / "project"),
+        ("import seed003_planar_arm as a", models),
+    ):
         env["PYTHONPATH"] = str(path)
-        res = subprocess.run([sys.executable, "-c", check.format(imp=imp)], capture_output=True, text=True, env=env,
-                             cwd=tmp_path)
+        res = subprocess.run(
+            [sys.executable, "-c", check.format(imp=imp)], capture_output=True, text=True, env=env, cwd=tmp_path
+        )
         assert res.returncode == 0, res.stderr
         assert res.stdout.split() == ["cache", "0.0"]
     assert len(list((tmp_path / "cache").glob("_seed003_planar_arm.*.so"))) == 1
     env["CC"] = "no-such-compiler-xyz"
     env["MODELGEN_CACHE"] = str(tmp_path / "empty-cache")
-    res = subprocess.run([sys.executable, "-c", check.format(imp="import seed003_planar_arm as a")],
-                         capture_output=True, text=True, env=env, cwd=tmp_path)
+    res = subprocess.run(
+        [sys.executable, "-c", check.format(imp="import seed003_planar_arm as a")],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+    )
     assert res.returncode != 0 and "no C compiler found" in res.stderr and "NumPy functions" in res.stderr
 
 
 def test_build_compiles_into_the_package_and_no_c_skips(tmp_path, capsys):
     from modelgen.cli import main
+
     spec = ROOT / "specs" / "seed003_planar_arm.yaml"
     res = build([spec], tmp_path / "a", verify=True, log=lambda m: None, compile_c=True)
     assert not res.failed, res.failed
     folder = tmp_path / "a" / "seed003_planar_arm"
     assert [p.name for p in folder.glob("*.so")] == [c_runtime.library_name(folder, "seed003_planar_arm")]
     import json
+
     man = json.loads((folder / "manifest.json").read_text())
     assert man["c"]["cflags"] == list(c_runtime.CFLAGS) and man["c"]["source"] == "seed003_planar_arm.c"
     pkg = import_staged(tmp_path / "a", "seed003_planar_arm")

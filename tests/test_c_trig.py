@@ -8,8 +8,8 @@ import subprocess
 import mpmath as mp
 import numpy as np
 import pytest
-
 from conftest import STRICT
+
 from modelgen.codegen import c_runtime, c_trig
 
 CC = c_runtime.find_compiler()  # a command list ($CC honoured), None without a compiler
@@ -21,9 +21,12 @@ def sincos(tmp_path_factory):
     """Vectorised helper: x (n,) -> (sin x, cos x) through the compiled C."""
     tmp = tmp_path_factory.mktemp("trig")
     src = tmp / "t.c"
-    src.write_text("#include <math.h>\n" + c_trig.helper_source("t")
-                   + "void t_eval(const double *x, double *s, double *c, long n)\n"
-                     "{\n    long i;\n    for (i = 0; i < n; ++i) t_sincos(x[i], s + i, c + i);\n}\n")
+    src.write_text(
+        "#include <math.h>\n"
+        + c_trig.helper_source("t")
+        + "void t_eval(const double *x, double *s, double *c, long n)\n"
+        "{\n    long i;\n    for (i = 0; i < n; ++i) t_sincos(x[i], s + i, c + i);\n}\n"
+    )
     lib = tmp / "t.so"
     subprocess.run([*CC, *STRICT, "-fPIC", "-shared", str(src), "-o", str(lib), "-lm"], check=True)
     dll = ctypes.CDLL(str(lib))
@@ -62,8 +65,9 @@ def _ulp_error(x: np.ndarray, got: np.ndarray, f) -> np.ndarray:
 
 def test_within_two_ulp(sincos):
     rng = np.random.default_rng(7)
-    x = np.concatenate([rng.uniform(-10, 10, 3000), rng.uniform(-1e5, 1e5, 1000), rng.uniform(-1e-3, 1e-3, 300),
-                        _hard_points()])
+    x = np.concatenate(
+        [rng.uniform(-10, 10, 3000), rng.uniform(-1e5, 1e5, 1000), rng.uniform(-1e-3, 1e-3, 300), _hard_points()]
+    )
     s, c = sincos(x)
     es, ec = _ulp_error(x, s, mp.sin), _ulp_error(x, c, mp.cos)
     assert es.max() <= 2.0, f"sin: {es.max():.2f} ulp at x = {x[es.argmax()]!r}"
@@ -84,6 +88,8 @@ def test_table_is_exact_where_it_must_be():
     h1, h2, h3 = k["h"]
     for part in (h1, h2):  # 32 significant bits: k·part exact for |k| < 2^21
         mant = np.frexp(part)[0]
-        assert mant * 2.0 ** 32 == np.floor(mant * 2.0 ** 32)
+        assert mant * 2.0**32 == np.floor(mant * 2.0**32)
     with mp.workdps(50):
-        assert abs(mp.mpf(h1) + mp.mpf(h2) + mp.mpf(h3) - 2 * mp.pi / c_trig.N_TABLE) < mp.mpf(2) ** -110  # h3 rounded: ~2^-53 of 2^-64 h
+        assert (
+            abs(mp.mpf(h1) + mp.mpf(h2) + mp.mpf(h3) - 2 * mp.pi / c_trig.N_TABLE) < mp.mpf(2) ** -110
+        )  # h3 rounded: ~2^-53 of 2^-64 h

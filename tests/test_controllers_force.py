@@ -5,13 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import params
+
 from generated import seed001_elastic_finger as F1
 from generated import seed004_tendon_finger as F4
 from runtime.controllers.ekf_friction import FrictionEKF, FrictionObserverBank
-from runtime.controllers.gravity_id import (identify_masses, mass_regressor, mass_regressor_from_Yg,
-                                            quasi_static_link)
+from runtime.controllers.gravity_id import identify_masses, mass_regressor, mass_regressor_from_Yg, quasi_static_link
 from runtime.controllers.impedance import CartesianImpedance, JointImpedance, series_stiffness
 from runtime.controllers.max_torque_force import MaxTorqueForce, OneSidedPI, PseudoStiffnessGrasp
 from runtime.controllers.position_force import PositionForce
@@ -24,8 +23,7 @@ P4 = params(F4, g=0.0)
 
 
 def _fd_jacobian(ekf, x, u, h=1e-7):
-    return np.column_stack([(ekf.transition(x + h * e, u) - ekf.transition(x - h * e, u)) / (2 * h)
-                            for e in np.eye(5)])
+    return np.column_stack([(ekf.transition(x + h * e, u) - ekf.transition(x - h * e, u)) / (2 * h) for e in np.eye(5)])
 
 
 # -- EKF ----------------------------------------------------------------------------------------
@@ -34,8 +32,15 @@ def test_ekf_jacobian_matches_finite_differences():
     for damping in (0.0, 2e-3):
         ekf = FrictionEKF(damping=damping, **EKF_KW)
         for _ in range(60):
-            x = np.array([rng.normal(), rng.normal() * rng.choice([0.01, 0.3, 3.0]), rng.normal() * 0.02,
-                          abs(rng.normal()) * 0.005, abs(rng.normal()) * 0.02])
+            x = np.array(
+                [
+                    rng.normal(),
+                    rng.normal() * rng.choice([0.01, 0.3, 3.0]),
+                    rng.normal() * 0.02,
+                    abs(rng.normal()) * 0.005,
+                    abs(rng.normal()) * 0.02,
+                ]
+            )
             u = rng.normal() * 0.03
             F, Ffd = ekf.transition_jacobian(x, u), _fd_jacobian(ekf, x, u)
             assert np.allclose(F, Ffd, rtol=1e-6, atol=1e-8), (x, F - Ffd)
@@ -55,7 +60,7 @@ def test_ekf_transition_hand_values():
     x = ekf.transition([th, v, tau, b, 0.0], u)
     e = np.exp(-b * T / I)
     assert x[1] == pytest.approx(e * v + (1 - e) / b * w, rel=1e-12)
-    assert x[0] == pytest.approx(th + I / b * (1 - e) * v + I / b ** 2 * (e - 1 + b * T / I) * w, rel=1e-10)
+    assert x[0] == pytest.approx(th + I / b * (1 - e) * v + I / b**2 * (e - 1 + b * T / I) * w, rel=1e-10)
     # the τ column opposes the motor: more load torque, less acceleration
     F = ekf.transition_jacobian([th, v, tau, b, 0.0], u)
     assert F[1, 2] < 0 and F[0, 2] < 0
@@ -63,8 +68,14 @@ def test_ekf_transition_hand_values():
 
 
 def test_ekf_rejects_bad_covariances():
-    bad = [dict(Q=[1, 1, -1, 1, 1]), dict(Q=np.eye(5) + np.triu(np.ones((5, 5)), 1)),
-           dict(R=0.0), dict(R=[1e-8, -1.0]), dict(Q=[np.nan, 1, 1, 1, 1]), dict(Q=[1, 1, 1])]
+    bad = [
+        dict(Q=[1, 1, -1, 1, 1]),
+        dict(Q=np.eye(5) + np.triu(np.ones((5, 5)), 1)),
+        dict(R=0.0),
+        dict(R=[1e-8, -1.0]),
+        dict(Q=[np.nan, 1, 1, 1, 1]),
+        dict(Q=[1, 1, 1]),
+    ]
     for over in bad:
         with pytest.raises(ValueError, match="covariance"):
             FrictionEKF(**{**EKF_KW, **over})
@@ -119,7 +130,7 @@ def test_joint_impedance_setpoint_is_the_loaded_equilibrium():
     c = JointImpedance(model=F1, K_q=2.0, D_q=0.02)
     q_d = np.array([0.2, 0.6, 0.9])
     phi = A1 @ q_d
-    tau_s = F1.G_drive(phi)                       # link statics: spring torque = gravity (motor space)
+    tau_s = F1.G_drive(phi)  # link statics: spring torque = gravity (motor space)
     th = phi + tau_s / K1
     u = c.law(th, np.zeros(3), q_d, np.zeros(3))
     assert np.allclose(u, tau_s, atol=1e-12)
@@ -157,20 +168,26 @@ def test_cartesian_impedance_one_step_against_finite_difference_jacobian():
 def test_series_stiffness_one_axis():
     J = np.diag([0.1, 0.05, 0.08])
     k = series_stiffness(J, 1300.0, [15.0, 15.0, 15.0])
-    assert np.allclose(np.diag(k), [1 / (1 / 1300 + 0.1 ** 2 / 15), 1 / (1 / 1300 + 0.05 ** 2 / 15),
-                                    1 / (1 / 1300 + 0.08 ** 2 / 15)])
+    assert np.allclose(
+        np.diag(k), [1 / (1 / 1300 + 0.1**2 / 15), 1 / (1 / 1300 + 0.05**2 / 15), 1 / (1 / 1300 + 0.08**2 / 15)]
+    )
 
 
 def test_impedance_no_nan_for_finite_inputs():
     rng = np.random.default_rng(2)
-    obs = FrictionObserverBank(inertia=JM1, damping=BM1, freeze_below=0.1,
-                               **{k: v for k, v in EKF_KW.items() if k != "inertia"})
-    for ctrl in (JointImpedance(model=F1, K_q=0.5, D_q=0.01, friction=obs),
-                 CartesianImpedance(model=F1, K_x=1300, D_x=8.0)):
+    obs = FrictionObserverBank(
+        inertia=JM1, damping=BM1, freeze_below=0.1, **{k: v for k, v in EKF_KW.items() if k != "inertia"}
+    )
+    for ctrl in (
+        JointImpedance(model=F1, K_q=0.5, D_q=0.01, friction=obs),
+        CartesianImpedance(model=F1, K_x=1300, D_x=8.0),
+    ):
         for _ in range(200):
-            y = Measurement(np.zeros(3), np.zeros(3), {"theta": rng.normal(size=3) * 3,
-                                                       "theta_d": rng.normal(size=3) * 30,
-                                                       "tau_sensor": rng.normal(size=3)})
+            y = Measurement(
+                np.zeros(3),
+                np.zeros(3),
+                {"theta": rng.normal(size=3) * 3, "theta_d": rng.normal(size=3) * 30, "tau_sensor": rng.normal(size=3)},
+            )
             u = ctrl.update(0.0, y, Reference(rng.normal(size=3) * 0.1, rng.normal(size=3), np.zeros(3)))
             assert u.shape == (3,) and np.all(np.isfinite(u))
 
@@ -184,7 +201,7 @@ def test_mass_regressor_reproduces_gravity_and_identification_is_exact():
     for q, h in zip(qs, H):
         assert np.allclose(h @ masses, F1.G(q), atol=1e-14)
     m, res, ok = identify_masses(H, np.array([F1.G(q) for q in qs]))
-    assert not ok[0] and np.isnan(m[0])            # yaw-link COM on its axis: no gravity torque
+    assert not ok[0] and np.isnan(m[0])  # yaw-link COM on its axis: no gravity torque
     assert np.allclose(m[1:], masses[1:], rtol=1e-10) and res < 1e-12
     with pytest.raises(ValueError, match="expected"):
         identify_masses(H, np.zeros((8, 2)))
@@ -211,9 +228,9 @@ def test_one_sided_pi_hand_values_and_anti_windup():
     assert np.allclose(out, [0.2 * 0.05 + 0.2 * 0.05, 0.0])
     assert np.all(pi.I >= 0)
     for _ in range(500):
-        out = pi.step(np.array([1.0, -1.0]))           # long saturation both ways
+        out = pi.step(np.array([1.0, -1.0]))  # long saturation both ways
     assert np.allclose(out, [0.3, 0.0]) and pi.I[0] <= 0.3 and pi.I[1] == 0.0
-    out = pi.step(np.array([-0.2, 0.2]))               # error reverses: leaves saturation at once
+    out = pi.step(np.array([-0.2, 0.2]))  # error reverses: leaves saturation at once
     assert out[0] < 0.3 and out[1] > 0.0
     with pytest.raises(ValueError, match="K_i"):
         OneSidedPI(K_p=0.2, K_i=0.0, period=0.01, limit=0.3, n=2)
@@ -229,8 +246,8 @@ def test_max_torque_one_step_hand_value():
     q_d, tau_max = c.law(q, F_c, F_d)
     J = F4.jacobian_reduced(q, P4)[:3]
     tau_d = J.T @ F_d
-    assert np.allclose((q_d - q)[1:], 4.0 * tau_d[1:], rtol=1e-3)        # q_d − q_c ≈ K_f Jᵀ F_d
-    assert q_d[0] == q[0]                                                  # j4 unloaded: held
+    assert np.allclose((q_d - q)[1:], 4.0 * tau_d[1:], rtol=1e-3)  # q_d − q_c ≈ K_f Jᵀ F_d
+    assert q_d[0] == q[0]  # j4 unloaded: held
     e = np.sign(tau_d) * (J.T @ (F_d - F_c))
     assert np.allclose(tau_max[1:], (0.2 + 20.0 * 0.01) * e[1:])
     assert tau_max[0] == 0.3
@@ -256,7 +273,7 @@ def test_position_force_one_step_hand_value():
     X0 = F4.fk_reduced(q, P4)[:3, 3]
     e = np.array([0.5, 0.0, -0.2])
     q_d, tau = c.law(q, np.zeros(3), e)
-    assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e, atol=1e-9)   # ΔX_0 = K_p e
+    assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e, atol=1e-9)  # ΔX_0 = K_p e
     q_d, _ = c.law(q, np.zeros(3), e)
     assert np.allclose(F4.fk_reduced(q_d, P4)[:3, 3], X0 + 1e-4 * e + 3e-3 * 0.01 * e, atol=1e-9)
     assert np.allclose(tau, 0.3)

@@ -29,7 +29,7 @@ def law_by_hand(alpha, g, q, qd, ref, qdd):
     ed = [ref.vel[i] - qd[i] for i in range(3)]
     edd = [ref.acc[i] - qdd[i] for i in range(3)]
     eps, epsd, epsdd = o1 * e[0] - o2 * e[1], o1 * ed[0] - o2 * ed[1], o1 * edd[0] - o2 * edd[1]
-    sgn = [1.0, -1.0, 0.0]                                  # ε_2 = −ε_1; the middle joint has none
+    sgn = [1.0, -1.0, 0.0]  # ε_2 = −ε_1; the middle joint has none
     a = [alpha, alpha, 0.0]
     p = [e[i] + a[i] * sgn[i] * eps for i in range(3)]
     pd = [ed[i] + a[i] * sgn[i] * epsd for i in range(3)]
@@ -42,8 +42,16 @@ def law_by_hand(alpha, g, q, qd, ref, qdd):
     r = [(ud[i] - qd[i]) + lam * (u[i] - q[i]) for i in range(3)]
     rd = [(udd[i] - qdd[i]) + lam * (ud[i] - qd[i]) for i in range(3)]
     M, C, G = F.M_drive(q), F.C_drive(q, qd), F.G_drive(q)
-    return np.array([sum(M[i][j] * udd[j] + C[i][j] * ud[j] for j in range(3)) + G[i] + g["K_p"] * r[i]
-                     + g["K_d"] * rd[i] + g["U_ms"] * math.tanh(g["gamma"] * e[i]) for i in range(3)])
+    return np.array(
+        [
+            sum(M[i][j] * udd[j] + C[i][j] * ud[j] for j in range(3))
+            + G[i]
+            + g["K_p"] * r[i]
+            + g["K_d"] * rd[i]
+            + g["U_ms"] * math.tanh(g["gamma"] * e[i])
+            for i in range(3)
+        ]
+    )
 
 
 def test_sync_one_step_filter_mode_by_hand():
@@ -68,7 +76,9 @@ def test_ttc_is_sync_with_alpha_zero_and_pdfc_by_hand():
     np.testing.assert_allclose(tau, law_by_hand(0.0, GAINS, Q, QD, REF, np.zeros(3)), rtol=1e-12, atol=1e-15)
     pd = PDFC(K_p=0.5, K_d=0.01, F_c=0.007, v_s=0.02)
     tau = pd.update(0.0, Measurement(Q, QD), REF)
-    want = [0.5 * (REF.pos[i] - Q[i]) + 0.01 * (REF.vel[i] - QD[i]) + 0.007 * math.tanh(REF.vel[i] / 0.02) for i in range(3)]
+    want = [
+        0.5 * (REF.pos[i] - Q[i]) + 0.01 * (REF.vel[i] - QD[i]) + 0.007 * math.tanh(REF.vel[i] / 0.02) for i in range(3)
+    ]
     np.testing.assert_allclose(tau, want, rtol=1e-12)
 
 
@@ -76,14 +86,25 @@ def test_predicted_ratio_and_mode_split():
     assert predicted_sync_ratio(0.7, 1.0) == pytest.approx(1.7)
     c = SyncFinger(alpha=0.7, beta=1.0)
     w, v = np.linalg.eig(c.Kq[:2, :2])
-    assert sorted(w) == pytest.approx([2.0, 1.0 + 1.0 + 2 * 0.7])   # sum mode 1 + β, difference 1 + β + 2αβ
+    assert sorted(w) == pytest.approx([2.0, 1.0 + 1.0 + 2 * 0.7])  # sum mode 1 + β, difference 1 + β + 2αβ
     diff = v[:, np.argmax(w)]
-    assert abs(diff[0] + diff[1]) < 1e-12                             # the large gain acts on the yaw (difference) mode
+    assert abs(diff[0] + diff[1]) < 1e-12  # the large gain acts on the yaw (difference) mode
 
 
-@pytest.mark.parametrize("cls,kw", [(SyncFinger, {"alpha": 0.0}), (SyncFinger, {"alpha": -1}), (SyncFinger, {"beta": 0}),
-                                    (SyncFinger, {"lam": -2.0}), (SyncFinger, {"K_p": 0}), (SyncFinger, {"K_d": -1e-5}),
-                                    (TTC, {"lam": 0}), (PDFC, {"K_p": -1}), (PDFC, {"K_d": 0})])
+@pytest.mark.parametrize(
+    "cls,kw",
+    [
+        (SyncFinger, {"alpha": 0.0}),
+        (SyncFinger, {"alpha": -1}),
+        (SyncFinger, {"beta": 0}),
+        (SyncFinger, {"lam": -2.0}),
+        (SyncFinger, {"K_p": 0}),
+        (SyncFinger, {"K_d": -1e-5}),
+        (TTC, {"lam": 0}),
+        (PDFC, {"K_p": -1}),
+        (PDFC, {"K_d": 0}),
+    ],
+)
 def test_bad_gains_rejected(cls, kw):
     name = next(iter(kw))
     with pytest.raises(ValueError, match=name):
@@ -112,20 +133,26 @@ def test_lyapunov_non_increasing_frictionless_exact_model():
     no delay, ideal sensors, θ̈ from the model (accel='model'), fine zero-order hold."""
     from runtime.sim.plants import RigidPlant
     from runtime.sim.simulator import Simulator
+
     ref = finger_reference(F.ACTUATION, dwell=0.05, hold=0.1)
-    c = SyncFinger(alpha=0.7, beta=1.0, lam=30.0, K_p=0.02, K_d=5e-5, U_ms=0.0, accel="model", period=2e-4,
-                   delay_steps=0)
+    c = SyncFinger(
+        alpha=0.7, beta=1.0, lam=30.0, K_p=0.02, K_d=5e-5, U_ms=0.0, accel="model", period=2e-4, delay_steps=0
+    )
     plant = RigidPlant(F, space="drive", friction=None, q0=np.array([0.02, -0.01, 0.01]))
     log = Simulator(plant, c, reference=ref, dt=2e-4, control_period=2e-4).run(0.7)
     V = np.array([c.lyapunov(Measurement(x, v), ref(t)) for t, x, v in zip(log.t, log.x, log.v)])
     assert V[0] > 0
-    assert np.max(np.diff(V)) <= 1e-6 * V[0]                 # non-increasing within integration error
+    assert np.max(np.diff(V)) <= 1e-6 * V[0]  # non-increasing within integration error
     assert V[-1] < 0.2 * V[0]
 
 
 def test_rest_to_rest_profile():
     pos, vel, acc = rest_to_rest(0.25, 0.5, [0.0], [1.0])
-    assert pos[0] == pytest.approx(0.5) and vel[0] == pytest.approx(1.875 * 2.0) and acc[0] == pytest.approx(0.0, abs=1e-12)
+    assert (
+        pos[0] == pytest.approx(0.5)
+        and vel[0] == pytest.approx(1.875 * 2.0)
+        and acc[0] == pytest.approx(0.0, abs=1e-12)
+    )
     for t in (0.0, 0.5):
         p, v, a = rest_to_rest(t, 0.5, [0.0], [1.0])
         assert v[0] == 0.0 and a[0] == 0.0
@@ -133,8 +160,10 @@ def test_rest_to_rest_profile():
 
 # --- seed 003 -------------------------------------------------------------------------------------
 
+
 def _astc_setup():
     from runtime.controllers.astc import ASTC
+
     P = np.array([ARM.P0, ARM.PARAMETER_SETS["table2_robot2"]], dtype=float)
     th_k0 = np.array([[0.4, 0.35], [0.25, 0.3]])
     nd = len(ARM.THETA_BASE_NAMES)
@@ -144,7 +173,9 @@ def _astc_setup():
     qd = np.array([[0.2, -0.3], [0.1, 0.4]])
     X = np.array([ARM.fk(q[i], P[i])[:2, 3] for i in range(2)])
     xdot = np.array([(ARM.jacobian(q[i], P[i]) @ qd[i])[:2] for i in range(2)])
-    ref = Reference(X + [[0.01, -0.02], [0.03, 0.01]], np.array([[0.1, 0.0], [0.0, 0.2]]), np.array([[0.0, 0.3], [-0.1, 0.0]]))
+    ref = Reference(
+        X + [[0.01, -0.02], [0.03, 0.01]], np.array([[0.1, 0.0], [0.0, 0.2]]), np.array([[0.0, 0.3], [-0.1, 0.0]])
+    )
     return ASTC, P, th_k0, th_d0, g, q, qd, X, xdot, ref
 
 
@@ -156,9 +187,9 @@ def astc_by_hand(P, th_k, th_d, g, q, qd, X, xdot, ref, beta, K_eps, L_k):
     epsd = [dxd[0] - dxd[1], dxd[1] - dxd[0]]
     taus, th_k_new, th_d_new = [], [], []
     for i in range(2):
-        j = 1 - i                                            # ε_{i−1} with two robots
+        j = 1 - i  # ε_{i−1} with two robots
         deps, depsd = eps[i] - eps[j], epsd[i] - epsd[j]
-        e = dx[i]                                            # η = 0 at the first step
+        e = dx[i]  # η = 0 at the first step
         ed = dxd[i] + beta * deps
         ux = ref.vel[i] - beta * deps - g["Lam"] * e
         uxd = ref.acc[i] - beta * depsd - g["Lam"] * ed
@@ -180,6 +211,7 @@ def astc_by_hand(P, th_k, th_d, g, q, qd, X, xdot, ref, beta, K_eps, L_k):
 
 def test_astc_ajtc_ajsc_one_step_by_hand():
     from runtime.controllers.astc import AJSC, AJTC
+
     ASTC, P, th_k0, th_d0, g, q, qd, X, xdot, ref = _astc_setup()
     y = Measurement(q, qd, {"x": np.c_[X, np.zeros(2)], "xd": xdot})
     c = ASTC(p=P, theta_k0=th_k0, theta_d0=th_d0, **g)
@@ -192,11 +224,15 @@ def test_astc_ajtc_ajsc_one_step_by_hand():
     np.testing.assert_allclose(c.eta, g["period"] * np.array([2 * eps, -2 * eps]), rtol=1e-12)
     ga = {k: v for k, v in g.items() if k not in ("beta", "K_eps")}
     tau = AJTC(p=P, theta_k0=th_k0, theta_d0=th_d0, **ga).update(0.0, y, ref)
-    np.testing.assert_allclose(tau, astc_by_hand(P, th_k0, th_d0, g, q, qd, X, xdot, ref, 0.0, 0.0, g["L_k"])[0], rtol=1e-10)
+    np.testing.assert_allclose(
+        tau, astc_by_hand(P, th_k0, th_d0, g, q, qd, X, xdot, ref, 0.0, 0.0, g["L_k"])[0], rtol=1e-10
+    )
     gs = {k: v for k, v in g.items() if k != "L_k"}
     cs = AJSC(p=P, theta_k0=th_k0, theta_d0=th_d0, **gs)
     tau = cs.update(0.0, y, ref)
-    np.testing.assert_allclose(tau, astc_by_hand(P, th_k0, th_d0, g, q, qd, X, xdot, ref, g["beta"], g["K_eps"], 0.0)[0], rtol=1e-10)
+    np.testing.assert_allclose(
+        tau, astc_by_hand(P, th_k0, th_d0, g, q, qd, X, xdot, ref, g["beta"], g["K_eps"], 0.0)[0], rtol=1e-10
+    )
     np.testing.assert_array_equal(cs.theta_k, th_k0)
 
 
@@ -206,15 +242,26 @@ def test_astc_projection_and_no_nan():
     rng = np.random.default_rng(3)
     for k in range(30):
         qq = rng.normal(0, 2, (2, 2))
-        qq[0, 1] = 0.0 if k == 5 else qq[0, 1]                 # a singular Ĵ (stretched arm) included
+        qq[0, 1] = 0.0 if k == 5 else qq[0, 1]  # a singular Ĵ (stretched arm) included
         y = Measurement(qq, rng.normal(0, 5, (2, 2)), {"x": rng.normal(0, 1, (2, 3))})
         r = Reference(rng.normal(0, 1, (2, 2)), rng.normal(0, 1, (2, 2)), rng.normal(0, 1, (2, 2)))
         assert np.all(np.isfinite(c.update(0.0, y, r)))
         assert np.all(c.theta_k >= 0.2) and np.all(c.theta_k <= 0.45)
 
 
-@pytest.mark.parametrize("kw", [{"Lam": 0}, {"beta": -1}, {"K_v": 0}, {"K_p": -2}, {"K_eps": 0}, {"L_k": 0}, {"L_d": -1},
-                                {"k_bounds": (0.5, 0.1)}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"Lam": 0},
+        {"beta": -1},
+        {"K_v": 0},
+        {"K_p": -2},
+        {"K_eps": 0},
+        {"L_k": 0},
+        {"L_d": -1},
+        {"k_bounds": (0.5, 0.1)},
+    ],
+)
 def test_astc_bad_gains_rejected(kw):
     ASTC, P, th_k0, th_d0, g, *_ = _astc_setup()
     name = next(iter(kw))

@@ -82,8 +82,9 @@ CORPUS: dict[str, Entry] = {
     "baxter_tree": Entry(ERD["baxter"], large=True),
     "baxter_left_gripper": Entry(ERD["baxter"], ("l_gripper_l_finger_tip",)),
     "double_pendulum_tree": Entry("double_pendulum_description/urdf/double_pendulum.urdf", c=True),
-    "double_pendulum_continuous_tree": Entry("double_pendulum_description/urdf/double_pendulum_continuous.urdf",
-                                             c=True),
+    "double_pendulum_continuous_tree": Entry(
+        "double_pendulum_description/urdf/double_pendulum_continuous.urdf", c=True
+    ),
     "double_pendulum_simple_tree": Entry("double_pendulum_description/urdf/double_pendulum_simple.urdf", c=True),
     "finger_edu_tree": Entry("finger_edu_description/robots/finger_edu.urdf", c=True),
     "kinova_tree": Entry("kinova_description/robots/kinova.urdf"),
@@ -127,8 +128,9 @@ CORPUS: dict[str, Entry] = {
     "laikago_leg": Entry("laikago_description/urdf/laikago.urdf", ("FR_foot",), c=True),
     "anymal_leg": Entry("anymal_b_simple_description/robots/anymal.urdf", ("LF_FOOT",)),
     "anymal_c_leg": Entry("anymal_c_simple_description/urdf/anymal.urdf", ("LF_FOOT",)),
-    "anymal_kinova_leg_arm": Entry("anymal_b_simple_description/robots/anymal-kinova.urdf",
-                                   ("RH_FOOT", "j2s6s200_end_effector")),
+    "anymal_kinova_leg_arm": Entry(
+        "anymal_b_simple_description/robots/anymal-kinova.urdf", ("RH_FOOT", "j2s6s200_end_effector")
+    ),
     "hyq_leg": Entry("hyq_description/robots/hyq_no_sensors.urdf", ("lf_foot",), c=True),
     "solo_leg": Entry("solo_description/robots/solo.urdf", ("FL_FOOT",), c=True),
     "solo12_leg": Entry("solo_description/robots/solo12.urdf", ("FL_FOOT",)),
@@ -145,12 +147,15 @@ CORPUS: dict[str, Entry] = {
     "romeo_small_arm": Entry("romeo_description/urdf/romeo_small.urdf", ("r_gripper",)),
     "romeo_laas_small_leg": Entry("romeo_description/urdf/romeo_laas_small.urdf", ("LLeg_effector",)),
     "simple_humanoid_leg_arm": Entry("simple_humanoid_description/urdf/simple_humanoid.urdf", ("r_ankle", "r_wrist")),
-    "simple_humanoid_classical_leg": Entry("simple_humanoid_description/urdf/simple_humanoid_classical.urdf",
-                                           ("l_ankle",)),
-    "g1_29dof_leg_arm": Entry("g1_description/urdf/g1_29dof_rev_1_0.urdf",
-                              ("left_ankle_roll_link", "left_rubber_hand")),
-    "g1_29dof_with_hand_thumb": Entry("g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf",
-                                      ("left_hand_thumb_2_link",)),
+    "simple_humanoid_classical_leg": Entry(
+        "simple_humanoid_description/urdf/simple_humanoid_classical.urdf", ("l_ankle",)
+    ),
+    "g1_29dof_leg_arm": Entry(
+        "g1_description/urdf/g1_29dof_rev_1_0.urdf", ("left_ankle_roll_link", "left_rubber_hand")
+    ),
+    "g1_29dof_with_hand_thumb": Entry(
+        "g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf", ("left_hand_thumb_2_link",)
+    ),
     "human_leg_arm": Entry("human_description/robots/human.urdf", ("left_foot", "left_hand")),
     "alexander_leg": Entry("alexander_description/urdf/alexander_v1.lowerBodyOnly.urdf", ("LEFT_FOOT_IMU_LINK",)),
     "centauro_leg_arm": Entry("centauro_description/urdf/centauro.urdf", ("wheel_1", "ball1_tip")),
@@ -186,8 +191,10 @@ SELECTED = _selected()
 
 
 def _params() -> list:
-    return [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[n]))
-            if n in KNOWN_FAILURES else n for n in SELECTED]
+    return [
+        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[n])) if n in KNOWN_FAILURES else n
+        for n in SELECTED
+    ]
 
 
 def spec_text(name: str, entry: Entry) -> str:
@@ -235,6 +242,7 @@ def corpus(request, tmp_path_factory) -> Corpus:
 
 # --- the URDF read independently (ElementTree), for the frame and tip checks ---
 
+
 def _urdf_tree(entry: Entry):
     """(root link, [(joint element, parent, child)] in file order)."""
     robot = ET.parse(example_robot_data_dir() / entry.urdf).getroot()
@@ -272,11 +280,13 @@ def expected_tip(entry: Entry) -> str:
             j, link = parent_of[link]
             n += j.get("type") in ("revolute", "continuous", "prismatic")
         return n
+
     leaves = [c for _, _, c in joints if c not in parents]
     return max(leaves, key=lambda leaf: (depth(leaf), -leaves.index(leaf)))
 
 
 # --- checks ---
+
 
 @pytest.mark.parametrize("name", _params())
 def test_builds_and_agrees_with_pinocchio(corpus, name):
@@ -285,10 +295,23 @@ def test_builds_and_agrees_with_pinocchio(corpus, name):
     pkg, spec = corpus.get(name)
     errors = verify_package(pkg, spec, n_states=3, seed=101)
     sets = [""] + (["_reduced"] if hasattr(pkg, "NQ_REDUCED") else [])
-    expected = {f"{k}{s}" for s in sets for k in ("M", "C", "G", "tau", "forward_dynamics",
-                                                  "forward_dynamics_nofriction", "kinetic_energy", "potential_energy")}
-    expected |= {f"{k}{s}:{f}" for s in sets for f in pkg.FRAMES
-                 for k in ("fk", "jacobian", "jacobian_dot", "jacobian_dot_qd")}
+    expected = {
+        f"{k}{s}"
+        for s in sets
+        for k in (
+            "M",
+            "C",
+            "G",
+            "tau",
+            "forward_dynamics",
+            "forward_dynamics_nofriction",
+            "kinetic_energy",
+            "potential_energy",
+        )
+    }
+    expected |= {
+        f"{k}{s}:{f}" for s in sets for f in pkg.FRAMES for k in ("fk", "jacobian", "jacobian_dot", "jacobian_dot_qd")
+    }
     assert expected <= set(errors), sorted(expected - set(errors))[:10]
     if name in corpus.compiled:
         assert pkg.c_backend is not None
@@ -309,7 +332,7 @@ def test_every_link_is_a_frame_and_tip_is_where_the_spec_says(corpus, name):
     for _ in range(3):
         q = rng.uniform(-1.0, 1.0, pkg.NQ)
         if hasattr(pkg, "REDUCTION_MAP"):  # a configuration the couplings allow
-            q = pkg.REDUCTION_MAP @ q[:pkg.NQ_REDUCED] + pkg.REDUCTION_OFFSET
+            q = pkg.REDUCTION_MAP @ q[: pkg.NQ_REDUCED] + pkg.REDUCTION_OFFSET
         np.testing.assert_array_equal(pkg.fk(q), pkg.fk(q, frame=tip))
         np.testing.assert_array_equal(pkg.jacobian(q), pkg.jacobian(q, frame=tip))
         pin.framesForwardKinematics(ref.model, data, ref.q_pin(q))
@@ -357,11 +380,13 @@ def test_regressors_against_pinocchio(corpus, name):
             M, C, G, tau, friction = _pin_terms(ref, q, qd, qddr)
             rnea = T.T @ (tau + friction(qd))
             slotine_li = T.T @ (M @ qddr + C @ qdr + G + friction(qdr))
-            cases = {"Yd(q, qd, qd, qdd) vs rnea": (Yd(x, xd, xd, xddr) @ th, rnea),
-                     "Yd_base(q, qd, qd, qdd) vs rnea": (Yb(x, xd, xd, xddr) @ thb, rnea),
-                     "Yd vs M qddr + C qdr + G": (Yd(x, xd, xdr, xddr) @ th, slotine_li),
-                     "Yd_base vs M qddr + C qdr + G": (Yb(x, xd, xdr, xddr) @ thb, slotine_li),
-                     "Yg vs G": (Yg(x) @ thg, T.T @ G)}
+            cases = {
+                "Yd(q, qd, qd, qdd) vs rnea": (Yd(x, xd, xd, xddr) @ th, rnea),
+                "Yd_base(q, qd, qd, qdd) vs rnea": (Yb(x, xd, xd, xddr) @ thb, rnea),
+                "Yd vs M qddr + C qdr + G": (Yd(x, xd, xdr, xddr) @ th, slotine_li),
+                "Yd_base vs M qddr + C qdr + G": (Yb(x, xd, xdr, xddr) @ thb, slotine_li),
+                "Yg vs G": (Yg(x) @ thg, T.T @ G),
+            }
             for what, (ours, theirs) in cases.items():
                 err = np.max(np.abs(ours - theirs)) / max(np.max(np.abs(theirs)), 1e-6)
                 assert err <= REL, (s, what, err)
@@ -413,9 +438,11 @@ def test_base_parameters_are_a_base(corpus, name):
         r_pin, s_pin = _rank_with_gap(Wp)
         nb = Wb.shape[1]
         sb = np.linalg.svd(Wb / np.linalg.norm(Wb, axis=0), compute_uv=False)
-        report = (f"{s or 'joint'}: {nb} base parameters, rank of Yd {r_ours}, of Pinocchio's regressor {r_pin}; "
-                  f"singular values at the cut, Yd {s_ours[max(r_ours - 2, 0):r_ours + 2]}, "
-                  f"Pinocchio {s_pin[max(r_pin - 2, 0):r_pin + 2]}; Yd_base smallest {sb[-1] / sb[0]:.1e}")
+        report = (
+            f"{s or 'joint'}: {nb} base parameters, rank of Yd {r_ours}, of Pinocchio's regressor {r_pin}; "
+            f"singular values at the cut, Yd {s_ours[max(r_ours - 2, 0) : r_ours + 2]}, "
+            f"Pinocchio {s_pin[max(r_pin - 2, 0) : r_pin + 2]}; Yd_base smallest {sb[-1] / sb[0]:.1e}"
+        )
         # a clear gap: the URDFs' 12-digit π (3.14159265359) leaves singular values of ~1e-10 in
         # Pinocchio's regressor (kinova); the model snaps those right angles exactly
         assert s_pin[r_pin - 1] > 1e-6 and (r_pin == s_pin.size or s_pin[r_pin] < 1e-9), report

@@ -43,14 +43,19 @@ def _public(modname: str) -> list[str]:
             out.append(f"{modname}.{name}")
         elif inspect.isclass(obj):
             out.append(f"{modname}.{name}")
-            out += [f"{modname}.{name}.{m}" for m, f in vars(obj).items()
-                    if not m.startswith("_") and inspect.isfunction(f)]
+            out += [
+                f"{modname}.{name}.{m}" for m, f in vars(obj).items() if not m.startswith("_") and inspect.isfunction(f)
+            ]
     return out
 
 
 def _errors(modname: str) -> list[str]:
-    return [f"{path}: {code} {msg}" for path in _public(modname)
-            for code, msg in numpydoc_validate.validate(path)["errors"] if code in CODES]
+    return [
+        f"{path}: {code} {msg}"
+        for path in _public(modname)
+        for code, msg in numpydoc_validate.validate(path)["errors"]
+        if code in CODES
+    ]
 
 
 @pytest.mark.parametrize("modname", [m for root in PACKAGES for m in _modules(root)])

@@ -33,7 +33,9 @@ def test_impedance_report_keys(impedance):
     for m in ("without_friction_comp", "with_friction_comp"):
         assert {"max_err_deg", "rms_err_deg"} <= set(j["tracking"][m])
     assert {"b_true", "b_est", "c_true", "c_est", "converge_s"} <= set(j["ekf"])
-    assert {"K_x_Npm", "slope_motor_side_Npm", "slope_tip_Npm", "series_pred_Npm", "release_ss_err_m"} <= set(j["cartesian"])
+    assert {"K_x_Npm", "slope_motor_side_Npm", "slope_tip_Npm", "series_pred_Npm", "release_ss_err_m"} <= set(
+        j["cartesian"]
+    )
     assert isinstance(j["gravity"]["mass_true_kg"], list) and isinstance(j["gravity"]["mass_est_kg"], list)
     assert j["notes"] and all((out / f).exists() for f in j["figures"])
 
@@ -54,7 +56,7 @@ def test_cartesian_stiffness_motor_side_and_series(impedance):
     c = impedance[0]["cartesian"]
     assert abs(c["slope_motor_side_Npm"] - c["K_x_Npm"]) <= 0.07 * c["K_x_Npm"]
     assert abs(c["slope_tip_Npm"] - c["series_pred_Npm"]) <= 0.06 * c["series_pred_Npm"]
-    assert c["series_pred_Npm"] < 0.9 * c["K_x_Npm"]          # the series spring is visible at the tip
+    assert c["series_pred_Npm"] < 0.9 * c["K_x_Npm"]  # the series spring is visible at the tip
     assert c["release_ss_err_m"] < 1e-3
 
 
@@ -77,7 +79,7 @@ def test_force_report_keys(force):
 
 def test_max_torque_beats_position_based(force):
     mt, pb = force[0]["methods"]["MAX_TORQUE"], force[0]["methods"]["POSITION"]
-    for obj in ("rigid", "soft_400", "stiff_27k"):      # one gain set on all three objects
+    for obj in ("rigid", "soft_400", "stiff_27k"):  # one gain set on all three objects
         assert mt[obj]["ss_err_N"] <= 0.05 and mt[obj]["ss_err_N"] < pb[obj]["ss_err_N"], obj
         assert mt[obj]["sine_rms_N"] < pb[obj]["sine_rms_N"], obj
     # the stiff-object drop claim is reported, not asserted: with converged physics and the retuned

@@ -32,7 +32,14 @@ def test_finger_report_written(finger):
     data = json.loads((out / "sync-finger.json").read_text())
     for key in ("methods", "fair_methods"):
         for kind in ("PDFC", "TTC", "SYNC"):
-            assert set(data[key][kind]) >= {"sync_max_deg", "sync_rms_deg", "j1_max_deg", "j2_max_deg", "j1_rms_deg", "j2_rms_deg"}
+            assert set(data[key][kind]) >= {
+                "sync_max_deg",
+                "sync_rms_deg",
+                "j1_max_deg",
+                "j2_max_deg",
+                "j1_rms_deg",
+                "j2_rms_deg",
+            }
     assert data["sync_params"] == {"alpha": 0.7, "beta": res["sync_params"]["beta"]}
     assert (out / "sync-finger.md").exists() and all((out / f).exists() for f in res["figures"])
     assert res["notes"]
@@ -79,7 +86,9 @@ def test_finger_alpha_sweep(finger):
 def test_finger_fair_protocol(finger):
     res = finger[0]
     rows, limits = res["fair_search"], res["fair_protocol"]
-    designs = {k: sorted((r["omega"], r["zeta"]) for r in rows if r["controller"] == k) for k in ("PDFC", "TTC", "SYNC")}
+    designs = {
+        k: sorted((r["omega"], r["zeta"]) for r in rows if r["controller"] == k) for k in ("PDFC", "TTC", "SYNC")
+    }
     assert designs["PDFC"] == designs["TTC"] == designs["SYNC"] == sorted(map(tuple, limits["grid"]))
     for kind, met in res["fair_methods"].items():
         assert met["tau_peak_Nm"] <= limits["tau_max_Nm"] and met["chatter_Nm"] <= limits["chatter_max_Nm"]

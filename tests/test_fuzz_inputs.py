@@ -69,11 +69,17 @@ from modelgen.cli import main
 from modelgen.errors import SpecError
 from modelgen.spec.load import load_spec
 
-for _module in ("modelgen.build", "modelgen.derive", "modelgen.codegen.package", "modelgen.crosscheck.verify",
-                "modelgen.spec.urdf", "pinocchio"):  # imported once here, not in every forked child
+for _module in (
+    "modelgen.build",
+    "modelgen.derive",
+    "modelgen.codegen.package",
+    "modelgen.crosscheck.verify",
+    "modelgen.spec.urdf",
+    "pinocchio",
+):  # imported once here, not in every forked child
     try:
         __import__(_module)
-    except Exception:  # noqa: BLE001 - a broken module shows up as a failure of the child instead
+    except Exception:
         pass
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,15 +104,26 @@ _shrink = os.environ.get("FUZZ_SHRINK", "0" if os.environ.get("CI") else "1") !=
 def fuzz_settings(default_examples: int):
     """Fixed example count (scaled by FUZZ_EXAMPLES), reproducible, no deadline."""
     phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target] + ([Phase.shrink] if _shrink else [])
-    return settings(max_examples=max(1, round(default_examples * _scale)), deadline=None, derandomize=True,
-                    database=None, phases=phases, print_blob=False,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                           HealthCheck.filter_too_much, HealthCheck.large_base_example])
+    return settings(
+        max_examples=max(1, round(default_examples * _scale)),
+        deadline=None,
+        derandomize=True,
+        database=None,
+        phases=phases,
+        print_blob=False,
+        suppress_health_check=[
+            HealthCheck.too_slow,
+            HealthCheck.data_too_large,
+            HealthCheck.filter_too_much,
+            HealthCheck.large_base_example,
+        ],
+    )
 
 
 # --------------------------------------------------------------------------------------------
 # Running one input in a forked child with a deadline and a memory limit
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class Outcome:
@@ -138,7 +155,7 @@ def _frame(fs) -> str:
     name = fs.filename
     for prefix in (str(ROOT) + os.sep, sys.prefix + os.sep):
         if name.startswith(prefix):
-            name = name[len(prefix):]
+            name = name[len(prefix) :]
     return f"{name}:{fs.lineno} in {fs.name}"
 
 
@@ -173,17 +190,22 @@ def _record(fn) -> dict:
     cpu0 = time.process_time()
     try:
         rec = {"status": "returned", "value": fn()}
-    except BaseException as exc:  # noqa: BLE001 - anything escaping is what we look for
+    except BaseException as exc:
         tb = traceback.extract_tb(exc.__traceback__)
         ours = [f for f in tb if f"{os.sep}modelgen{os.sep}" in f.filename]
         try:
             message = str(exc)
-        except Exception:  # noqa: BLE001
+        except Exception:
             message = "<str() failed>"
-        rec = {"status": "raised", "exc_type": f"{type(exc).__module__}.{type(exc).__qualname__}",
-               "exc_message": message[:5000], "is_spec_error": isinstance(exc, SpecError),
-               "where": _frame(tb[-1]) if tb else "", "where_modelgen": _frame(ours[-1]) if ours else "",
-               "traceback": "".join(traceback.format_exception(exc))[-8000:]}
+        rec = {
+            "status": "raised",
+            "exc_type": f"{type(exc).__module__}.{type(exc).__qualname__}",
+            "exc_message": message[:5000],
+            "is_spec_error": isinstance(exc, SpecError),
+            "where": _frame(tb[-1]) if tb else "",
+            "where_modelgen": _frame(ours[-1]) if ours else "",
+            "traceback": "".join(traceback.format_exception(exc))[-8000:],
+        }
     finally:
         sys.stdout, sys.stderr = saved
     rec["cpu"] = time.process_time() - cpu0
@@ -221,9 +243,16 @@ def _child(fn, result_path: str, fd_path: str, memory: int | None) -> None:
 def _over_budget(out: Outcome, timeout: float) -> Outcome:
     """A call that finished but used more than ``timeout`` CPU seconds counts as a hang."""
     if out.status in ("returned", "raised") and out.cpu > timeout:
-        return Outcome("timeout", seconds=out.seconds, cpu=out.cpu, stdout=out.stdout, stderr=out.stderr,
-                       fd_output=out.fd_output, rss_growth=out.rss_growth,
-                       detail=f"(used {out.cpu:.2f} s of CPU, more than {timeout:g} s; then {out.summary()})")
+        return Outcome(
+            "timeout",
+            seconds=out.seconds,
+            cpu=out.cpu,
+            stdout=out.stdout,
+            stderr=out.stderr,
+            fd_output=out.fd_output,
+            rss_growth=out.rss_growth,
+            detail=f"(used {out.cpu:.2f} s of CPU, more than {timeout:g} s; then {out.summary()})",
+        )
     return out
 
 
@@ -264,11 +293,19 @@ def run_isolated(fn, timeout: float, memory: int | None = None, slack: float = W
         os.unlink(fd_path)
     growth = max(0, usage.ru_maxrss * 1024 - rss0)
     if timed_out:
-        return Outcome("timeout", seconds=seconds, fd_output=fd_output, rss_growth=growth,
-                       detail=f"(killed after {timeout * slack:g} s)")
+        return Outcome(
+            "timeout",
+            seconds=seconds,
+            fd_output=fd_output,
+            rss_growth=growth,
+            detail=f"(killed after {timeout * slack:g} s)",
+        )
     if rec is None:
-        how = (f"killed by signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status)
-               else f"exit status {os.WEXITSTATUS(status)} without a result")
+        how = (
+            f"killed by signal {os.WTERMSIG(status)}"
+            if os.WIFSIGNALED(status)
+            else f"exit status {os.WEXITSTATUS(status)} without a result"
+        )
         return Outcome("crashed", seconds=seconds, fd_output=fd_output, rss_growth=growth, detail=how)
     return _over_budget(Outcome(seconds=seconds, fd_output=fd_output, rss_growth=growth, **rec), timeout)
 
@@ -309,7 +346,7 @@ def _read_exact(fd: int, n: int, deadline: float | None = None) -> bytes | None:
 def _write_all(fd: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view):]
+        view = view[os.write(fd, view) :]
 
 
 def _load_summary(path: str) -> str:
@@ -332,7 +369,7 @@ def _worker_loop(rx: int, tx: int, memory: int) -> None:
             path = _read_exact(rx, int.from_bytes(header, "little")).decode()
             _reset_hwm()
             before = _hwm()
-            rec = _record(lambda: _load_summary(path))
+            rec = _record(lambda path=path: _load_summary(path))
             rec["rss_growth"] = max(0, _hwm() - before)
             data = json.dumps(rec, default=repr).encode()
             _write_all(tx, len(data).to_bytes(4, "little") + data)
@@ -382,17 +419,26 @@ class LoadWorker:
         try:
             _write_all(self.tx, len(payload).to_bytes(4, "little") + payload)
             header = _read_exact(self.rx, 4, t0 + timeout * WALL_SLACK)
-            data = _read_exact(self.rx, int.from_bytes(header, "little"), t0 + timeout * WALL_SLACK + 5) if header else None
+            data = (
+                _read_exact(self.rx, int.from_bytes(header, "little"), t0 + timeout * WALL_SLACK + 5)
+                if header
+                else None
+            )
         except TimeoutError:
             self.stop()
-            return Outcome("timeout", seconds=time.monotonic() - t0, detail=f"(killed after {timeout * WALL_SLACK:g} s)")
+            return Outcome(
+                "timeout", seconds=time.monotonic() - t0, detail=f"(killed after {timeout * WALL_SLACK:g} s)"
+            )
         except BrokenPipeError:
             data = None
         seconds = time.monotonic() - t0
         if data is None:
             status = self.stop()
-            how = (f"killed by signal {os.WTERMSIG(status)}" if status is not None and os.WIFSIGNALED(status)
-                   else "exited without a result")
+            how = (
+                f"killed by signal {os.WTERMSIG(status)}"
+                if status is not None and os.WIFSIGNALED(status)
+                else "exited without a result"
+            )
             return Outcome("crashed", seconds=seconds, detail=how)
         out = _over_budget(Outcome(seconds=seconds, **json.loads(data)), timeout)
         if (out.status != "returned" and not out.is_spec_error) or out.rss_growth > LOAD_RSS_GROWTH:
@@ -407,6 +453,7 @@ _WORKER = LoadWorker()
 # The contract
 # --------------------------------------------------------------------------------------------
 
+
 @dataclass
 class Violation:
     kind: str
@@ -419,24 +466,68 @@ class ContractViolation(AssertionError):
     Hypothesis reports each kind as a distinct bug)."""
 
 
-class Hang(ContractViolation): pass  # noqa: E701
-class Crash(ContractViolation): pass  # noqa: E701
-class UnexpectedException(ContractViolation): pass  # noqa: E701
-class BadExitCode(ContractViolation): pass  # noqa: E701
-class OutputChanged(ContractViolation): pass  # noqa: E701
-class TracebackPrinted(ContractViolation): pass  # noqa: E701
-class InternalError(ContractViolation): pass  # noqa: E701
-class TooMuchMemory(ContractViolation): pass  # noqa: E701
-class BadMessage(ContractViolation): pass  # noqa: E701
-class ErrorNotOnStderr(ContractViolation): pass  # noqa: E701
-class InputExecuted(ContractViolation): pass  # noqa: E701
-class GeneratedCodeBroken(ContractViolation): pass  # noqa: E701
+class Hang(ContractViolation):
+    pass
 
 
-KINDS = {"executed": InputExecuted, "hang": Hang, "crash": Crash, "exception": UnexpectedException, "exit-code": BadExitCode,
-         "output-changed": OutputChanged, "traceback": TracebackPrinted, "internal-error": InternalError,
-         "generated": GeneratedCodeBroken,
-         "memory": TooMuchMemory, "message": BadMessage, "stderr": ErrorNotOnStderr}
+class Crash(ContractViolation):
+    pass
+
+
+class UnexpectedException(ContractViolation):
+    pass
+
+
+class BadExitCode(ContractViolation):
+    pass
+
+
+class OutputChanged(ContractViolation):
+    pass
+
+
+class TracebackPrinted(ContractViolation):
+    pass
+
+
+class InternalError(ContractViolation):
+    pass
+
+
+class TooMuchMemory(ContractViolation):
+    pass
+
+
+class BadMessage(ContractViolation):
+    pass
+
+
+class ErrorNotOnStderr(ContractViolation):
+    pass
+
+
+class InputExecuted(ContractViolation):
+    pass
+
+
+class GeneratedCodeBroken(ContractViolation):
+    pass
+
+
+KINDS = {
+    "executed": InputExecuted,
+    "hang": Hang,
+    "crash": Crash,
+    "exception": UnexpectedException,
+    "exit-code": BadExitCode,
+    "output-changed": OutputChanged,
+    "traceback": TracebackPrinted,
+    "internal-error": InternalError,
+    "generated": GeneratedCodeBroken,
+    "memory": TooMuchMemory,
+    "message": BadMessage,
+    "stderr": ErrorNotOnStderr,
+}
 
 _BIDI = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u2028\u2029\ufeff")
 _ERROR_LINE = re.compile(r"^(?:\[\d+/\d+\] )?error: (?P<msg>.*)$")
@@ -457,16 +548,18 @@ def message_problems(message: str, files: dict[str, int]) -> list[tuple[str, str
     file names to their line counts."""
     problems = []
     if len(message) > MAX_LINE:
-        problems.append(("longer than %d characters" % MAX_LINE, f"{len(message)} characters"))
+        problems.append((f"longer than {MAX_LINE} characters", f"{len(message)} characters"))
     bad = _unreadable(message)
     if bad:
         problems.append(("contains a control character", bad))
-    named = next((f for f in sorted(files, key=len, reverse=True)
-                  if message.startswith(f + ":") or message.startswith(f + " ")), None)
+    named = next(
+        (f for f in sorted(files, key=len, reverse=True) if message.startswith(f + ":") or message.startswith(f + " ")),
+        None,
+    )
     if named is None:
         problems.append(("does not start with the spec (or URDF) file", ""))
         return problems
-    m = re.match(r"(?::(?P<line>\d+))? (?P<rest>.*)$", message[len(named):], re.S)
+    m = re.match(r"(?::(?P<line>\d+))? (?P<rest>.*)$", message[len(named) :], re.S)
     if not m or ": " not in m.group("rest") or not m.group("rest").split(": ", 1)[0].strip():
         problems.append(("not of the form 'file:line key.path=value: reason'", ""))
     elif not m.group("rest").rsplit(": ", 1)[-1].strip():
@@ -493,8 +586,13 @@ def check_load(out: Outcome, files: dict[str, int]) -> list[Violation]:
     elif out.status == "crashed":
         v.append(Violation("crash", out.detail, out.detail))
     elif out.status == "raised" and not out.is_spec_error:
-        v.append(Violation("exception", f"{out.exc_type}: {out.exc_message[:500]}\n{out.traceback[-3000:]}",
-                           f"{out.exc_type} at {out.where_modelgen or out.where}"))
+        v.append(
+            Violation(
+                "exception",
+                f"{out.exc_type}: {out.exc_message[:500]}\n{out.traceback[-3000:]}",
+                f"{out.exc_type} at {out.where_modelgen or out.where}",
+            )
+        )
     elif out.status == "raised":
         for category, detail in message_problems(out.exc_message, files):
             v.append(Violation("message", f"{category} {detail}: {out.exc_message[:700]!r}", category))
@@ -513,8 +611,13 @@ def check_build(out: Outcome, files: dict[str, int], changed: str | None) -> lis
     elif out.status == "crashed":
         v.append(Violation("crash", out.detail, out.detail))
     elif out.status == "raised":
-        v.append(Violation("exception", f"{out.exc_type}: {out.exc_message[:500]}\n{out.traceback[-3000:]}",
-                           f"{out.exc_type} at {out.where_modelgen or out.where}"))
+        v.append(
+            Violation(
+                "exception",
+                f"{out.exc_type}: {out.exc_message[:500]}\n{out.traceback[-3000:]}",
+                f"{out.exc_type} at {out.where_modelgen or out.where}",
+            )
+        )
     elif out.value not in (0, 2):
         tail = "\n".join(text.strip().splitlines()[-12:])
         after = text.split("FAILED, previous output kept", 1)[-1].strip().splitlines() if "FAILED" in text else []
@@ -530,18 +633,28 @@ def check_build(out: Outcome, files: dict[str, int], changed: str | None) -> lis
     if out.status == "returned" and out.value == 2:
         lines = [ln for ln in (out.stdout + "\n" + out.stderr + "\n" + out.fd_output).splitlines() if ln.strip()]
         errors = [m.group("msg") for m in map(_ERROR_LINE.match, lines) if m]
-        stray = [ln for ln in lines if not (_ERROR_LINE.match(ln) or _WARNING_LINE.match(ln) or _SUMMARY_LINE.match(ln))]
+        stray = [
+            ln for ln in lines if not (_ERROR_LINE.match(ln) or _WARNING_LINE.match(ln) or _SUMMARY_LINE.match(ln))
+        ]
         if not errors:
             v.append(Violation("message", f"exit 2 without an 'error: ' line:\n{text[-1500:]}", "no error line"))
         for msg in errors:
             for category, detail in message_problems(msg, files):
                 v.append(Violation("message", f"{category} {detail}: {msg[:700]!r}", category))
         if stray:
-            v.append(Violation("message", "lines that are not 'error: ...' one-liners: "
-                               + repr("\n".join(stray)[:1500]), "stray output lines"))
+            v.append(
+                Violation(
+                    "message",
+                    "lines that are not 'error: ...' one-liners: " + repr("\n".join(stray)[:1500]),
+                    "stray output lines",
+                )
+            )
         if not any(_ERROR_LINE.match(ln) for ln in out.stderr.splitlines()):
-            v.append(Violation("stderr", f"stderr has no 'error: ' line; stdout was {out.stdout[-800:]!r}",
-                               "error not on stderr"))
+            v.append(
+                Violation(
+                    "stderr", f"stderr has no 'error: ' line; stdout was {out.stdout[-800:]!r}", "error not on stderr"
+                )
+            )
     return v
 
 
@@ -561,13 +674,24 @@ def generated_problems(out_dir: Path, before: dict[str, str], after: dict[str, s
             elif path.suffix == ".json":
                 json.loads(path.read_bytes())
         except (SyntaxError, ValueError) as exc:
-            v.append(Violation("generated", f"{rel}: {type(exc).__name__}: {exc}", f"generated {path.suffix} does not parse"))
+            v.append(
+                Violation("generated", f"{rel}: {type(exc).__name__}: {exc}", f"generated {path.suffix} does not parse")
+            )
         if path.suffix == ".c" and C_COMPILER:
             try:
-                res = subprocess.run([C_COMPILER, "-fsyntax-only", "-std=c99", "-w", path.name], cwd=path.parent,
-                                     capture_output=True, text=True, timeout=60)
+                res = subprocess.run(
+                    [C_COMPILER, "-fsyntax-only", "-std=c99", "-w", path.name],
+                    cwd=path.parent,
+                    capture_output=True,
+                    text=True,
+                    timeout=60,
+                )
             except subprocess.TimeoutExpired:
-                v.append(Violation("generated", f"{rel}: the C syntax check did not finish", "generated .c hangs the compiler"))
+                v.append(
+                    Violation(
+                        "generated", f"{rel}: the C syntax check did not finish", "generated .c hangs the compiler"
+                    )
+                )
                 continue
             if res.returncode:
                 v.append(Violation("generated", f"{rel}: {res.stderr[-1500:]}", "generated .c does not compile"))
@@ -609,6 +733,7 @@ def digest_change(before: dict[str, str], after: dict[str, str]) -> str | None:
 # Cases: a spec (bytes) and the files beside it
 # --------------------------------------------------------------------------------------------
 
+
 def show_bytes(data: bytes, limit: int = 4000) -> str:
     """The text of ``data`` when it is plain UTF-8, else a bytes literal per line."""
     try:
@@ -640,8 +765,11 @@ class Case:
             try:
                 if original is None:
                     raise UnicodeDecodeError("utf-8", b"", 0, 1, "no base")
-                diff = "".join(difflib.unified_diff(original.decode().splitlines(True), data.decode().splitlines(True),
-                                                    f"base/{name}", name, n=1))
+                diff = "".join(
+                    difflib.unified_diff(
+                        original.decode().splitlines(True), data.decode().splitlines(True), f"base/{name}", name, n=1
+                    )
+                )
                 parts.append(diff if len(diff) < 4000 else diff[:4000] + "\n...")
             except UnicodeDecodeError:
                 parts.append(show_bytes(data))
@@ -672,11 +800,12 @@ class Case:
                 n = len(urdf.read_bytes().splitlines()) + 1 if urdf.is_file() else 1
                 for form in (str(urdf), os.path.relpath(urdf), urdf.name, ref):
                     out[form] = n
-        except Exception:  # noqa: BLE001 - a spec that is not YAML names no URDF
+        except Exception:
             pass
         for ref in re.findall(rb"example-robot-data://([^\s\"',}]+)", self.spec):
             try:
                 from modelgen.spec.urdf import example_robot_data_dir
+
                 urdf = example_robot_data_dir() / ref.decode("utf-8", "replace")
                 n = len(urdf.read_bytes().splitlines()) + 1
             except (OSError, ImportError, ValueError):
@@ -691,15 +820,18 @@ class Case:
 # keys, duplicate keys
 # --------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Raw:
     """YAML text emitted verbatim (a tagged scalar, an alias, a flow collection ...)."""
+
     text: str
 
 
 @dataclass
 class Pairs:
     """A mapping that may repeat keys."""
+
     pairs: list
 
 
@@ -710,8 +842,11 @@ class Anchored:
 
 
 _PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-_YAML_WORDS = {w for base in ("y", "n", "yes", "no", "true", "false", "on", "off", "null")
-               for w in (base, base.title(), base.upper())}
+_YAML_WORDS = {
+    w
+    for base in ("y", "n", "yes", "no", "true", "false", "on", "off", "null")
+    for w in (base, base.title(), base.upper())
+}
 
 
 def yaml_str(s: str) -> str:
@@ -780,8 +915,12 @@ def _node(x, indent: int) -> tuple[str, list[str]]:
         items = list(x.items()) if isinstance(x, dict) else list(x.pairs)
         if not items:
             return " {}", []
-        if isinstance(x, dict) and len(items) <= 6 and all(_is_scalar(v) and not isinstance(v, Raw) for _, v in items) \
-                and all(isinstance(k, str) for k, _ in items):
+        if (
+            isinstance(x, dict)
+            and len(items) <= 6
+            and all(_is_scalar(v) and not isinstance(v, Raw) for _, v in items)
+            and all(isinstance(k, str) for k, _ in items)
+        ):
             return " {" + ", ".join(f"{_key(k)}: {_scalar(v)}" for k, v in items) + "}", []
         lines = []
         for k, v in items:
@@ -798,7 +937,7 @@ def _node(x, indent: int) -> tuple[str, list[str]]:
         for v in x:
             head, body = _node(v, indent + 2)
             if not head and body:
-                lines.append(pad + "- " + body[0][indent + 2:])
+                lines.append(pad + "- " + body[0][indent + 2 :])
                 lines += body[1:]
             else:
                 lines.append(f"{pad}-{head}")
@@ -816,6 +955,7 @@ def to_yaml(doc) -> str:
 # Valid bases
 # --------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Base:
     name: str
@@ -830,24 +970,40 @@ class Base:
 def _finger_edu_urdf() -> bytes | None:
     try:
         from modelgen.spec.urdf import example_robot_data_dir
+
         return (example_robot_data_dir() / "finger_edu_description/robots/finger_edu.urdf").read_bytes()
     except (OSError, ImportError):
         return None
 
 
 def _bases() -> dict[str, Base]:
-    bases = {"fuzz_arm": Base("fuzz_arm", (DATA / "fuzz_arm.yaml").read_text()),
-             "tiny_arm": Base("tiny_arm", (DATA / "tiny_arm.yaml").read_text(),
-                              (("tiny_arm.urdf", (DATA / "tiny_arm.urdf").read_bytes()),))}
-    for name in ("seed003_planar_arm", "seed000_finger", "seed001_elastic_finger", "seed004_tendon_finger",
-                 "finger_edu", "ur5", "panda"):
+    bases = {
+        "fuzz_arm": Base("fuzz_arm", (DATA / "fuzz_arm.yaml").read_text()),
+        "tiny_arm": Base(
+            "tiny_arm",
+            (DATA / "tiny_arm.yaml").read_text(),
+            (("tiny_arm.urdf", (DATA / "tiny_arm.urdf").read_bytes()),),
+        ),
+    }
+    for name in (
+        "seed003_planar_arm",
+        "seed000_finger",
+        "seed001_elastic_finger",
+        "seed004_tendon_finger",
+        "finger_edu",
+        "ur5",
+        "panda",
+    ):
         path = ROOT / "specs" / f"{name}.yaml"
         if path.is_file():
             bases[name] = Base(name, path.read_text())
     finger = _finger_edu_urdf()
     if finger is not None:
-        bases["finger_edu_copy"] = Base("finger_edu_copy", "name: finger_edu_copy\nurdf: finger_edu.urdf\n"
-                                        "base: base_link\ntip: finger_tip_link\n", (("finger_edu.urdf", finger),))
+        bases["finger_edu_copy"] = Base(
+            "finger_edu_copy",
+            "name: finger_edu_copy\nurdf: finger_edu.urdf\nbase: base_link\ntip: finger_tip_link\n",
+            (("finger_edu.urdf", finger),),
+        )
     return bases
 
 
@@ -861,75 +1017,430 @@ ALL_BASES = list(BASES.values())
 # Values, formulas and names
 # --------------------------------------------------------------------------------------------
 
-SPECIAL_INTS = [0, 1, -1, 2, 2**31, 2**53 + 1, 2**63, 2**64 + 1, -2**63 - 1, 10**18, 10**400, -10**400]
-SPECIAL_FLOATS = [0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e-13, 1e300, 1e308, -1e308, 1.7976931348623157e308,
-                  math.nan, math.inf, -math.inf]
-SPECIAL_STRINGS = ["", " ", "\n", "\t", "nan", "NaN", "-nan", "inf", "-inf", "+inf", "Infinity", "1e999", "-1e999",
-                   "1e-999", ".nan", ".inf", "0x10", "0o7", "0b1", "1_000", "1,5", "1.5.2", "\u0663", "\uff11", "\u00bd",
-                   "\u00b2", "1e", "e1", "--1", "+-1", "None", "null", "True", "false", "~", "[]", "{}", "[0, 0, 1]",
-                   "0 0 1", "a" * 1000, "\x00", "\x1b[31mred", "\u00e9", "\u540d\u524d", "\U0001f916", "\u202eevil",
-                   "\ufeff", "'", '"', "\\", "{{", "%s", "${HOME}", "$(id)", "`id`", "*", "&", "!", "|", ">"]
-RAW_SCALARS = [".nan", ".NaN", ".NAN", ".inf", "-.inf", "+.inf", ".Inf", "~", "null", "yes", "No", "on", "OFF", "y",
-               "0x1F", "-0x1F", "0o17", "017", "0b101", "1_000", "1:20", "190:20:30.15", "6.8523015e+5", "1.0e+400",
-               "-1.0e+400", "2001-12-14", "2001-12-14t21:59:43.10-05:00", "!!binary aGVsbG8=", "!!binary '!!!'",
-               "!!set {a, b}", "!!omap [a: 1, b: 2]", "!!pairs [a: 1]", "!!int abc", "!!int 1e3", "!!float abc",
-               "!!float 1e999", "!!bool maybe", "!!null x", "!!str 5", "!!timestamp 2001-13-45",
-               "!!timestamp yesterday", "!!map []", "!!seq {}", "!!foo 1", "!foo bar", "!<tag:yaml.org,2002:int> 7",
-               "!<!> x", f"!!python/object/apply:os.system ['touch {CANARY}']", "!!python/name:os.system ''",
-               f"!!python/object/apply:pathlib.Path.touch [!!python/object/apply:pathlib.Path ['{CANARY}']]",
-               "!!python/tuple [1, 2]", "!!python/complex 1+2j", "!!merge x", "!!value =", "'single'",
-               '"double \\x41"', '"\\ud800"', '"a\\udfffb"', '"\\U0010FFFF"', '"\\0"', '"\\e"', '"\\N\\_\\L\\P"',
-               "=", "<<", "[1, 2", "{a: 1", "*undefined_alias", "&lonely 1", "&a [*a]", "1" + "0" * 5000,
-               "-" + "9" * 5000, "0." + "0" * 400 + "1", "1" * 400 + ".0"]
+SPECIAL_INTS = [0, 1, -1, 2, 2**31, 2**53 + 1, 2**63, 2**64 + 1, -(2**63) - 1, 10**18, 10**400, -(10**400)]
+SPECIAL_FLOATS = [
+    0.0,
+    -0.0,
+    5e-324,
+    1e-320,
+    1e-300,
+    1e-13,
+    1e300,
+    1e308,
+    -1e308,
+    1.7976931348623157e308,
+    math.nan,
+    math.inf,
+    -math.inf,
+]
+SPECIAL_STRINGS = [
+    "",
+    " ",
+    "\n",
+    "\t",
+    "nan",
+    "NaN",
+    "-nan",
+    "inf",
+    "-inf",
+    "+inf",
+    "Infinity",
+    "1e999",
+    "-1e999",
+    "1e-999",
+    ".nan",
+    ".inf",
+    "0x10",
+    "0o7",
+    "0b1",
+    "1_000",
+    "1,5",
+    "1.5.2",
+    "\u0663",
+    "\uff11",
+    "\u00bd",
+    "\u00b2",
+    "1e",
+    "e1",
+    "--1",
+    "+-1",
+    "None",
+    "null",
+    "True",
+    "false",
+    "~",
+    "[]",
+    "{}",
+    "[0, 0, 1]",
+    "0 0 1",
+    "a" * 1000,
+    "\x00",
+    "\x1b[31mred",
+    "\u00e9",
+    "\u540d\u524d",
+    "\U0001f916",
+    "\u202eevil",
+    "\ufeff",
+    "'",
+    '"',
+    "\\",
+    "{{",
+    "%s",
+    "${HOME}",
+    "$(id)",
+    "`id`",
+    "*",
+    "&",
+    "!",
+    "|",
+    ">",
+]
+RAW_SCALARS = [
+    ".nan",
+    ".NaN",
+    ".NAN",
+    ".inf",
+    "-.inf",
+    "+.inf",
+    ".Inf",
+    "~",
+    "null",
+    "yes",
+    "No",
+    "on",
+    "OFF",
+    "y",
+    "0x1F",
+    "-0x1F",
+    "0o17",
+    "017",
+    "0b101",
+    "1_000",
+    "1:20",
+    "190:20:30.15",
+    "6.8523015e+5",
+    "1.0e+400",
+    "-1.0e+400",
+    "2001-12-14",
+    "2001-12-14t21:59:43.10-05:00",
+    "!!binary aGVsbG8=",
+    "!!binary '!!!'",
+    "!!set {a, b}",
+    "!!omap [a: 1, b: 2]",
+    "!!pairs [a: 1]",
+    "!!int abc",
+    "!!int 1e3",
+    "!!float abc",
+    "!!float 1e999",
+    "!!bool maybe",
+    "!!null x",
+    "!!str 5",
+    "!!timestamp 2001-13-45",
+    "!!timestamp yesterday",
+    "!!map []",
+    "!!seq {}",
+    "!!foo 1",
+    "!foo bar",
+    "!<tag:yaml.org,2002:int> 7",
+    "!<!> x",
+    f"!!python/object/apply:os.system ['touch {CANARY}']",
+    "!!python/name:os.system ''",
+    f"!!python/object/apply:pathlib.Path.touch [!!python/object/apply:pathlib.Path ['{CANARY}']]",
+    "!!python/tuple [1, 2]",
+    "!!python/complex 1+2j",
+    "!!merge x",
+    "!!value =",
+    "'single'",
+    '"double \\x41"',
+    '"\\ud800"',
+    '"a\\udfffb"',
+    '"\\U0010FFFF"',
+    '"\\0"',
+    '"\\e"',
+    '"\\N\\_\\L\\P"',
+    "=",
+    "<<",
+    "[1, 2",
+    "{a: 1",
+    "*undefined_alias",
+    "&lonely 1",
+    "&a [*a]",
+    "1" + "0" * 5000,
+    "-" + "9" * 5000,
+    "0." + "0" * 400 + "1",
+    "1" * 400 + ".0",
+]
 RESERVED_WORDS = ["sin", "cos", "tan", "sqrt", "pi", "q", "qd", "qdd", "p", "e", "inf", "nan"]
-TRICKY_NAMES = ['"""', "'''", 'a"""b', "a'''b", "*/", "/*", "a*/b", "a/*b", "\\", "a\\b", "a\\", "\\n", "a\nb",
-                "a\rb", "a\tb", "\u00e9", "\u00fcn\u00efc\u00f8d\u00e9", "\u540d\u524d", "\U0001f916", "a\u200bb",
-                "\u202ename", "class", "def", "None", "True", "lambda", "import", "__init__", "__main__",
-                "__builtins__", "__class__", "__", "a__b", "_", "_0", "0abc", "a-b", "a_b", "a.b", "a b", "a/b",
-                "a:b", "a[0]", "a=b", "a,b", "a;b", "${x}", "%s", "{0}", "qd_tip", "fk_tip", "jacobian_tip", "dot_tip",
-                "dot_qd_tip", "_support", "_kernels", "_c_support", "c_backend", "example", "manifest", "M", "C", "G",
-                "tau", "q", "qd", "qdd", "p", "P0", "NQ", "NP", "NAME", "FRAMES", "np", "_np", "_k", "_call",
-                "_select", "math", "casadi", "ca", "sys", "os", "int", "float", "double", "main", "struct", "return",
-                "void", "static", "inline", "restrict", "auto", "signed", "sin", "cos", "sqrt", "pi", "base", "tip",
-                "world", "universe", "x" * 300, "", " ", "a\x00b", "a\x1bb", "CON", "nul", ".", "..", "-", "--no-c",
-                "~", "null", "yes", "1", "1.5", "1e3", "inf", "nan", "\u0130", "\u212a", "\ufb01"]
-COLLIDING = [("a-b", "a_b"), ("a.b", "a_b"), ("a b", "a_b"), ("tip", "TIP"), ("\u00e9", "e"), ("a__b", "a_b"),
-             ("x\u00e9", "x_"), ("1a", "_1a"), ("dot_tip", "tip"), ("dot_qd_tip", "tip"), ("qd_tip", "tip"),
-             ("K", "\u212a"), ("fi", "\ufb01")]
+TRICKY_NAMES = [
+    '"""',
+    "'''",
+    'a"""b',
+    "a'''b",
+    "*/",
+    "/*",
+    "a*/b",
+    "a/*b",
+    "\\",
+    "a\\b",
+    "a\\",
+    "\\n",
+    "a\nb",
+    "a\rb",
+    "a\tb",
+    "\u00e9",
+    "\u00fcn\u00efc\u00f8d\u00e9",
+    "\u540d\u524d",
+    "\U0001f916",
+    "a\u200bb",
+    "\u202ename",
+    "class",
+    "def",
+    "None",
+    "True",
+    "lambda",
+    "import",
+    "__init__",
+    "__main__",
+    "__builtins__",
+    "__class__",
+    "__",
+    "a__b",
+    "_",
+    "_0",
+    "0abc",
+    "a-b",
+    "a_b",
+    "a.b",
+    "a b",
+    "a/b",
+    "a:b",
+    "a[0]",
+    "a=b",
+    "a,b",
+    "a;b",
+    "${x}",
+    "%s",
+    "{0}",
+    "qd_tip",
+    "fk_tip",
+    "jacobian_tip",
+    "dot_tip",
+    "dot_qd_tip",
+    "_support",
+    "_kernels",
+    "_c_support",
+    "c_backend",
+    "example",
+    "manifest",
+    "M",
+    "C",
+    "G",
+    "tau",
+    "q",
+    "qd",
+    "qdd",
+    "p",
+    "P0",
+    "NQ",
+    "NP",
+    "NAME",
+    "FRAMES",
+    "np",
+    "_np",
+    "_k",
+    "_call",
+    "_select",
+    "math",
+    "casadi",
+    "ca",
+    "sys",
+    "os",
+    "int",
+    "float",
+    "double",
+    "main",
+    "struct",
+    "return",
+    "void",
+    "static",
+    "inline",
+    "restrict",
+    "auto",
+    "signed",
+    "sin",
+    "cos",
+    "sqrt",
+    "pi",
+    "base",
+    "tip",
+    "world",
+    "universe",
+    "x" * 300,
+    "",
+    " ",
+    "a\x00b",
+    "a\x1bb",
+    "CON",
+    "nul",
+    ".",
+    "..",
+    "-",
+    "--no-c",
+    "~",
+    "null",
+    "yes",
+    "1",
+    "1.5",
+    "1e3",
+    "inf",
+    "nan",
+    "\u0130",
+    "\u212a",
+    "\ufb01",
+]
+COLLIDING = [
+    ("a-b", "a_b"),
+    ("a.b", "a_b"),
+    ("a b", "a_b"),
+    ("tip", "TIP"),
+    ("\u00e9", "e"),
+    ("a__b", "a_b"),
+    ("x\u00e9", "x_"),
+    ("1a", "_1a"),
+    ("dot_tip", "tip"),
+    ("dot_qd_tip", "tip"),
+    ("qd_tip", "tip"),
+    ("K", "\u212a"),
+    ("fi", "\ufb01"),
+]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def names() -> st.SearchStrategy[str]:
-    return st.one_of(st.sampled_from(TRICKY_NAMES), st.from_regex(r"\A[A-Za-z_][A-Za-z0-9_]{0,12}\Z"),
-                     st.sampled_from(keyword.kwlist + ["print", "len", "object", "type", "self", "cls"]),
-                     st.text(max_size=10))
+    return st.one_of(
+        st.sampled_from(TRICKY_NAMES),
+        st.from_regex(r"\A[A-Za-z_][A-Za-z0-9_]{0,12}\Z"),
+        st.sampled_from(keyword.kwlist + ["print", "len", "object", "type", "self", "cls"]),
+        st.text(max_size=10),
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def valid_names() -> st.SearchStrategy[str]:
     """Names the loader accepts, most of them awkward for generated code."""
-    return st.one_of(st.sampled_from([n for n in TRICKY_NAMES if n.isidentifier()] +
-                                     [n for n in TRICKY_NAMES if n and not any(c.isspace() for c in n)]),
-                     st.from_regex(r"\A[A-Za-z_][A-Za-z0-9_]{0,12}\Z"))
+    return st.one_of(
+        st.sampled_from(
+            [n for n in TRICKY_NAMES if n.isidentifier()]
+            + [n for n in TRICKY_NAMES if n and not any(c.isspace() for c in n)]
+        ),
+        st.from_regex(r"\A[A-Za-z_][A-Za-z0-9_]{0,12}\Z"),
+    )
 
 
 SPECIAL_FORMULAS = [
-    f"__import__('os').system('touch {CANARY}')", f"open('{CANARY}', 'w')",
+    f"__import__('os').system('touch {CANARY}')",
+    f"open('{CANARY}', 'w')",
     f"().__class__.__base__.__subclasses__()[0].__init__.__globals__['__builtins__']['open']('{CANARY}', 'w')",
     f"[c for c in ().__class__.__base__.__subclasses__() if c.__name__ == 'Path'][0]('{CANARY}').touch()",
     f"(lambda: __import__('pathlib').Path('{CANARY}').touch())()",
-    "9**9**9", "10**10**10", "2**100000", "(2**64)**(2**64)", "1e308*10", "-1e308*10", "1e308+1e308", "1/0", "1.0/0.0",
-    "0/0", "1//0", "1%0", "0**-1", "0.0**-1", "sqrt(-1)", "(-8)**(1/3)", "(-1)**0.5", "sqrt(-1)**2", "tan(pi/2)",
-    "sin(1e308)", "1e-400", "1e999", "-1e999", "1" + "0" * 400, "1" + "0" * 5000, "(" * 100 + "1" + ")" * 100,
-    "(" * 1000 + "1" + ")" * 1000, "(" * 30 + "1" + ")" * 30, "-" * 1000 + "1", "+".join(["1"] * 5000),
-    "*".join(["1"] * 300), "sin(" * 200 + "1" + ")" * 200, "sin(" * 20 + "1" + ")" * 20,
-    "().__class__.__bases__[0].__subclasses__()", "__import__('os').system('echo pwned')", "(lambda: 1)()",
-    "[x for x in ()]", "{}.keys()", "__builtins__", "globals()", "sin(1, 2)", "sin()", "sin", "cos(x=1)",
-    "sqrt(sqrt)", "pi()", "pi.real", "(1).real", "1 if 1 else 0", "not 1", "1 < 2", "~1", "1 and 2", "1 @ 2",
-    "1 << 64", "f'{1}'", "b'x'", "'x'", "1j", "...", "None", "True", "x[0]", "(z := 1)", "*a", "yield 1",
-    "await x", "1;2", "import os", "#c", "1 #c", "", " ", "\t1", "1\n+1", "\\x00", "\x00", "1\x00", "\u00b2",
-    "\uff11", "\U0001d459", "1e", "1..2", "0x10", "0o7", "0b1", "1_0", "sin(pi)**2+cos(pi)**2", "e", "exp(1)",
-    "abs(-1)", "log(2)", "max(1, 2)", "eval('1')", "exec('1')", "open('/etc/passwd')", "print(1)", "getattr(1, 'real')",
+    "9**9**9",
+    "10**10**10",
+    "2**100000",
+    "(2**64)**(2**64)",
+    "1e308*10",
+    "-1e308*10",
+    "1e308+1e308",
+    "1/0",
+    "1.0/0.0",
+    "0/0",
+    "1//0",
+    "1%0",
+    "0**-1",
+    "0.0**-1",
+    "sqrt(-1)",
+    "(-8)**(1/3)",
+    "(-1)**0.5",
+    "sqrt(-1)**2",
+    "tan(pi/2)",
+    "sin(1e308)",
+    "1e-400",
+    "1e999",
+    "-1e999",
+    "1" + "0" * 400,
+    "1" + "0" * 5000,
+    "(" * 100 + "1" + ")" * 100,
+    "(" * 1000 + "1" + ")" * 1000,
+    "(" * 30 + "1" + ")" * 30,
+    "-" * 1000 + "1",
+    "+".join(["1"] * 5000),
+    "*".join(["1"] * 300),
+    "sin(" * 200 + "1" + ")" * 200,
+    "sin(" * 20 + "1" + ")" * 20,
+    "().__class__.__bases__[0].__subclasses__()",
+    "__import__('os').system('echo pwned')",
+    "(lambda: 1)()",
+    "[x for x in ()]",
+    "{}.keys()",
+    "__builtins__",
+    "globals()",
+    "sin(1, 2)",
+    "sin()",
+    "sin",
+    "cos(x=1)",
+    "sqrt(sqrt)",
+    "pi()",
+    "pi.real",
+    "(1).real",
+    "1 if 1 else 0",
+    "not 1",
+    "1 < 2",
+    "~1",
+    "1 and 2",
+    "1 @ 2",
+    "1 << 64",
+    "f'{1}'",
+    "b'x'",
+    "'x'",
+    "1j",
+    "...",
+    "None",
+    "True",
+    "x[0]",
+    "(z := 1)",
+    "*a",
+    "yield 1",
+    "await x",
+    "1;2",
+    "import os",
+    "#c",
+    "1 #c",
+    "",
+    " ",
+    "\t1",
+    "1\n+1",
+    "\\x00",
+    "\x00",
+    "1\x00",
+    "\u00b2",
+    "\uff11",
+    "\U0001d459",
+    "1e",
+    "1..2",
+    "0x10",
+    "0o7",
+    "0b1",
+    "1_0",
+    "sin(pi)**2+cos(pi)**2",
+    "e",
+    "exp(1)",
+    "abs(-1)",
+    "log(2)",
+    "max(1, 2)",
+    "eval('1')",
+    "exec('1')",
+    "open('/etc/passwd')",
+    "print(1)",
+    "getattr(1, 'real')",
 ]
 
 
@@ -938,31 +1449,79 @@ def formulas(params) -> st.SearchStrategy[str]:
     return _formulas(tuple(params))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _formulas(params: tuple) -> st.SearchStrategy[str]:
     names_ = list(params) or ["x"]
-    leaf = st.one_of(st.sampled_from(names_), st.sampled_from(names_), st.integers(0, 100).map(str),
-                     st.floats(0, 10, allow_nan=False).map(repr),
-                     st.sampled_from(["0", "1", "2", "0.5", "1e308", "1e-308", "9", "pi", "sin", "cos", "sqrt", "tan",
-                                      "__import__", "__class__", "l9", "q", "tau", "np", "1e999", "1j", "'a'", "None"]))
+    leaf = st.one_of(
+        st.sampled_from(names_),
+        st.sampled_from(names_),
+        st.integers(0, 100).map(str),
+        st.floats(0, 10, allow_nan=False).map(repr),
+        st.sampled_from(
+            [
+                "0",
+                "1",
+                "2",
+                "0.5",
+                "1e308",
+                "1e-308",
+                "9",
+                "pi",
+                "sin",
+                "cos",
+                "sqrt",
+                "tan",
+                "__import__",
+                "__class__",
+                "l9",
+                "q",
+                "tau",
+                "np",
+                "1e999",
+                "1j",
+                "'a'",
+                "None",
+            ]
+        ),
+    )
 
     def grow(sub):
         return st.one_of(
-            st.tuples(sub, st.sampled_from(["+", "-", "*", "/", "**", "+", "*", "/", "**", "%", "//", "@", "<",
-                                            " and ", " if 1 else "]), sub, st.booleans())
-            .map(lambda t: f"({t[0]}{t[1]}{t[2]})" if t[3] else f"{t[0]}{t[1]}{t[2]}"),
+            st.tuples(
+                sub,
+                st.sampled_from(
+                    ["+", "-", "*", "/", "**", "+", "*", "/", "**", "%", "//", "@", "<", " and ", " if 1 else "]
+                ),
+                sub,
+                st.booleans(),
+            ).map(lambda t: f"({t[0]}{t[1]}{t[2]})" if t[3] else f"{t[0]}{t[1]}{t[2]}"),
             st.tuples(st.sampled_from(["-", "+", "-", "~", "not "]), sub).map("".join),
-            st.tuples(st.sampled_from(["sin", "cos", "sqrt", "tan", "sin", "sqrt", "abs", "exp", "__import__"]),
-                      st.lists(sub, min_size=1, max_size=3), st.integers(0, 9))
-            .map(lambda t: f"{t[0]}({', '.join(t[1])})" if t[2] else f"{t[0]}({t[1][0] if t[1] else ''}, x=1)"),
+            st.tuples(
+                st.sampled_from(["sin", "cos", "sqrt", "tan", "sin", "sqrt", "abs", "exp", "__import__"]),
+                st.lists(sub, min_size=1, max_size=3),
+                st.integers(0, 9),
+            ).map(lambda t: f"{t[0]}({', '.join(t[1])})" if t[2] else f"{t[0]}({t[1][0] if t[1] else ''}, x=1)"),
             sub.map(lambda s: f"({s})"),
             st.tuples(sub, st.sampled_from([".real", ".__class__", "[0]", "()", ".__dict__"])).map("".join),
-            sub.map(lambda s: f"(lambda: {s})()"), sub.map(lambda s: f"[{s} for _ in (1,)][0]"),
+            sub.map(lambda s: f"(lambda: {s})()"),
+            sub.map(lambda s: f"[{s} for _ in (1,)][0]"),
         )
-    specials = st.sampled_from(SPECIAL_FORMULAS + [
-        f"{names_[0]}/({names_[0]}-{names_[0]})", f"sqrt(-{names_[0]})", f"{names_[0]}**{names_[0]}**99",
-        f"1/(sin({names_[0]})-sin({names_[0]}))", f"{names_[0]}**-1000", "*".join(names_ * 20),
-        f"({names_[0]}" + "+1" * 300 + ")", f"{names_[0]}.real", f"{names_[0]}()", f"{names_[0]}[0]"])
+
+    specials = st.sampled_from(
+        SPECIAL_FORMULAS
+        + [
+            f"{names_[0]}/({names_[0]}-{names_[0]})",
+            f"sqrt(-{names_[0]})",
+            f"{names_[0]}**{names_[0]}**99",
+            f"1/(sin({names_[0]})-sin({names_[0]}))",
+            f"{names_[0]}**-1000",
+            "*".join(names_ * 20),
+            f"({names_[0]}" + "+1" * 300 + ")",
+            f"{names_[0]}.real",
+            f"{names_[0]}()",
+            f"{names_[0]}[0]",
+        ]
+    )
     return st.one_of(st.recursive(leaf, grow, max_leaves=10), specials)
 
 
@@ -970,32 +1529,58 @@ def weird_values(params) -> st.SearchStrategy:
     return _weird_values(tuple(params))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _weird_values(params: tuple) -> st.SearchStrategy:
     scalars = st.one_of(
-        st.integers(-10, 10), st.integers(), st.sampled_from(SPECIAL_INTS),
-        st.floats(), st.sampled_from(SPECIAL_FLOATS), st.booleans(), st.none(),
-        st.sampled_from(SPECIAL_STRINGS), st.text(max_size=20), st.sampled_from(RAW_SCALARS).map(Raw),
-        formulas(params), names())
-    return st.recursive(scalars, lambda sub: st.one_of(st.lists(sub, max_size=4),
-                                                       st.dictionaries(st.text(max_size=6), sub, max_size=3)),
-                        max_leaves=6)
+        st.integers(-10, 10),
+        st.integers(),
+        st.sampled_from(SPECIAL_INTS),
+        st.floats(),
+        st.sampled_from(SPECIAL_FLOATS),
+        st.booleans(),
+        st.none(),
+        st.sampled_from(SPECIAL_STRINGS),
+        st.text(max_size=20),
+        st.sampled_from(RAW_SCALARS).map(Raw),
+        formulas(params),
+        names(),
+    )
+    return st.recursive(
+        scalars,
+        lambda sub: st.one_of(st.lists(sub, max_size=4), st.dictionaries(st.text(max_size=6), sub, max_size=3)),
+        max_leaves=6,
+    )
 
 
 def equivalent_formula(draw, value, params: list[str]) -> str:
     """A formula with the same value as the number or formula ``value``."""
     text = repr(float(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
     p = draw(st.sampled_from(params)) if params else "1"
-    forms = [f"({text})", f"{text}*1", f"1*({text})", f"({text})/1", f"+({text})", f"-(-({text}))",
-             f"({text})+0*{p}", f"({text})*({p}/{p})", f"({text})**1", f"sin(0)+({text})",
-             f"(sin({p})**2+cos({p})**2)*({text})", f"({text})+{p}-{p}", f"2*({text})/2", f"(({text}))",
-             f"{text} + 0.0", f"sqrt(({text})**2)*1" if not text.startswith("-") else f"({text})"]
+    forms = [
+        f"({text})",
+        f"{text}*1",
+        f"1*({text})",
+        f"({text})/1",
+        f"+({text})",
+        f"-(-({text}))",
+        f"({text})+0*{p}",
+        f"({text})*({p}/{p})",
+        f"({text})**1",
+        f"sin(0)+({text})",
+        f"(sin({p})**2+cos({p})**2)*({text})",
+        f"({text})+{p}-{p}",
+        f"2*({text})/2",
+        f"(({text}))",
+        f"{text} + 0.0",
+        f"sqrt(({text})**2)*1" if not text.startswith("-") else f"({text})",
+    ]
     return draw(st.sampled_from(forms))
 
 
 # --------------------------------------------------------------------------------------------
 # Navigating and editing parsed YAML data
 # --------------------------------------------------------------------------------------------
+
 
 def walk(obj, path=()):
     yield path, obj
@@ -1038,11 +1623,23 @@ def show_path(path) -> str:
 
 def short(x, n=80) -> str:
     text = repr(x)
-    return text if len(text) <= n else text[:n - 3] + "..."
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
-NAME_KEYS = {"name", "type", "parent", "child", "joint", "master", "base", "tip", "urdf", "description", "motors",
-             "kinematic_parameters"}
+NAME_KEYS = {
+    "name",
+    "type",
+    "parent",
+    "child",
+    "joint",
+    "master",
+    "base",
+    "tip",
+    "urdf",
+    "description",
+    "motors",
+    "kinematic_parameters",
+}
 NUMBER_ONLY = {"axis", "matrix", "ratio", "offset", "parameters", "parameter_sets"}
 
 
@@ -1050,7 +1647,11 @@ def value_positions(root) -> list[tuple]:
     """Leaves that take a number or a formula (r.value)."""
     out = []
     for p, v in walk(root):
-        if not p or isinstance(v, (dict, list)) or any(k in NAME_KEYS or k in NUMBER_ONLY for k in p if isinstance(k, str)):
+        if (
+            not p
+            or isinstance(v, (dict, list))
+            or any(k in NAME_KEYS or k in NUMBER_ONLY for k in p if isinstance(k, str))
+        ):
             continue
         if "actuation" in p and "friction" not in p:
             continue
@@ -1137,15 +1738,24 @@ def rename(root, kind: str, old: str, new: str) -> None:
 def entities(root) -> dict[str, list[str]]:
     if not isinstance(root, dict):
         return {}
-    out = {"model": [root["name"]] if isinstance(root.get("name"), str) else [],
-           "parameter": params_of(root), "joint": [j["name"] for j in joints_of(root)]}
+    out = {
+        "model": [root["name"]] if isinstance(root.get("name"), str) else [],
+        "parameter": params_of(root),
+        "joint": [j["name"] for j in joints_of(root)],
+    }
     if not root.get("urdf"):
         normalize_links(root)
-        out["link"] = list(dict.fromkeys([root.get("base", "base")] + [j["child"] for j in joints_of(root)
-                                                                        if isinstance(j.get("child"), str)]))
+        out["link"] = list(
+            dict.fromkeys(
+                [root.get("base", "base")] + [j["child"] for j in joints_of(root) if isinstance(j.get("child"), str)]
+            )
+        )
     frames = root.get("frames")
-    out["frame"] = [f["name"] for f in frames if isinstance(f, dict) and isinstance(f.get("name"), str)] \
-        if isinstance(frames, list) else []
+    out["frame"] = (
+        [f["name"] for f in frames if isinstance(f, dict) and isinstance(f.get("name"), str)]
+        if isinstance(frames, list)
+        else []
+    )
     act = root.get("actuation")
     if isinstance(act, dict) and isinstance(act.get("joints"), list):
         act.setdefault("motors", [f"motor{k + 1}" for k in range(len(act["joints"]))])
@@ -1169,6 +1779,7 @@ def links_of(root) -> list[str]:
 # --------------------------------------------------------------------------------------------
 # Mutations of the parsed spec. Each takes (draw, root, ctx) and returns (root, description).
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class Ctx:
@@ -1200,10 +1811,44 @@ def op_delete(draw, root, ctx):
     return root, f"delete {show_path(p)}"
 
 
-KNOWN_KEYS = ["name", "description", "parameters", "parameter_sets", "gravity", "base", "joints", "frames",
-              "couplings", "actuation", "kinematic_parameters", "urdf", "tip", "type", "parent", "child", "origin",
-              "axis", "inertial", "friction", "transmission", "armature", "mass", "com", "inertia", "ixx", "xyz",
-              "rpy", "joint", "master", "ratio", "offset", "matrix", "motors", "stiffness", "viscous"]
+KNOWN_KEYS = [
+    "name",
+    "description",
+    "parameters",
+    "parameter_sets",
+    "gravity",
+    "base",
+    "joints",
+    "frames",
+    "couplings",
+    "actuation",
+    "kinematic_parameters",
+    "urdf",
+    "tip",
+    "type",
+    "parent",
+    "child",
+    "origin",
+    "axis",
+    "inertial",
+    "friction",
+    "transmission",
+    "armature",
+    "mass",
+    "com",
+    "inertia",
+    "ixx",
+    "xyz",
+    "rpy",
+    "joint",
+    "master",
+    "ratio",
+    "offset",
+    "matrix",
+    "motors",
+    "stiffness",
+    "viscous",
+]
 
 
 def _typo(draw, word: str) -> str:
@@ -1212,11 +1857,11 @@ def _typo(draw, word: str) -> str:
     i = draw(st.integers(0, len(word) - 1))
     how = draw(st.sampled_from(["drop", "double", "swap", "upper", "space", "dash"]))
     if how == "drop":
-        return word[:i] + word[i + 1:] or "x"
+        return word[:i] + word[i + 1 :] or "x"
     if how == "double":
         return word[:i] + word[i] + word[i:]
     if how == "swap" and i + 1 < len(word):
-        return word[:i] + word[i + 1] + word[i] + word[i + 2:]
+        return word[:i] + word[i + 1] + word[i] + word[i + 2 :]
     if how == "upper":
         return word.upper()
     if how == "space":
@@ -1231,8 +1876,14 @@ def op_unknown_key(draw, root, ctx):
     p = draw(st.sampled_from(ds))
     d = get(root, p)
     existing = [k for k in d if isinstance(k, str)] or ["x"]
-    key = draw(st.one_of(st.sampled_from(KNOWN_KEYS), st.sampled_from(existing), names(),
-                         st.sampled_from(["", "a.b", "x[0]", "__proto__", "<<", "joints[0]", ".", "[0]"])))
+    key = draw(
+        st.one_of(
+            st.sampled_from(KNOWN_KEYS),
+            st.sampled_from(existing),
+            names(),
+            st.sampled_from(["", "a.b", "x[0]", "__proto__", "<<", "joints[0]", ".", "[0]"]),
+        )
+    )
     if isinstance(key, str) and key in d:
         key = _typo(draw, key)
     if key in d:
@@ -1269,8 +1920,12 @@ def op_wrap(draw, root, ctx):
     p = draw(st.sampled_from(ps))
     v = get(root, p)
     how = draw(st.sampled_from(["list", "dict", "str", "nested"]))
-    new = {"list": lambda: [v], "dict": lambda: {"value": v}, "nested": lambda: [[v]],
-           "str": lambda: str(v) if _is_scalar(v) else json.dumps(v, default=str)}[how]()
+    new = {
+        "list": lambda: [v],
+        "dict": lambda: {"value": v},
+        "nested": lambda: [[v]],
+        "str": lambda: str(v) if _is_scalar(v) else json.dumps(v, default=str),
+    }[how]()
     put(root, p, new)
     return root, f"{show_path(p)}: wrap as {how}"
 
@@ -1280,7 +1935,7 @@ def op_swap(draw, root, ctx):
     if len(ps) < 2:
         return root, "swap: nothing"
     a, b = draw(st.sampled_from(ps)), draw(st.sampled_from(ps))
-    if a[:len(b)] == b or b[:len(a)] == a:
+    if a[: len(b)] == b or b[: len(a)] == a:
         return root, "swap: overlapping"
     va, vb = get(root, a), get(root, b)
     put(root, a, vb)
@@ -1361,9 +2016,40 @@ def op_add_frames(draw, root, ctx):
     return root, f"add frames {short(new, 300)}"
 
 
-TEXTS = ['"""', "'''", 'a """ b', "\\", "a\\", "*/", "/*", "*/ int x; /*", "\\N{x}", "\\u", "{", "}", "%s", "%d",
-         "\x00", "\n\nb", "\r", "\x1b[2J", "\u202e", "\ufeff", "#", "# comment", "??/", "\\\n", "\u00e9\u540d\U0001f916",
-         "x" * 5000, '"', "'", "' + '", '" + "', "${x}", "\t"]
+TEXTS = [
+    '"""',
+    "'''",
+    'a """ b',
+    "\\",
+    "a\\",
+    "*/",
+    "/*",
+    "*/ int x; /*",
+    "\\N{x}",
+    "\\u",
+    "{",
+    "}",
+    "%s",
+    "%d",
+    "\x00",
+    "\n\nb",
+    "\r",
+    "\x1b[2J",
+    "\u202e",
+    "\ufeff",
+    "#",
+    "# comment",
+    "??/",
+    "\\\n",
+    "\u00e9\u540d\U0001f916",
+    "x" * 5000,
+    '"',
+    "'",
+    "' + '",
+    '" + "',
+    "${x}",
+    "\t",
+]
 
 
 def op_text_fields(draw, root, ctx):
@@ -1392,7 +2078,7 @@ def op_alias(draw, root, ctx):
     i = draw(st.integers(0, len(ps) - 2))
     j = draw(st.integers(i + 1, len(ps) - 1))
     a, b = ps[i], ps[j]
-    if b[:len(a)] == a:
+    if b[: len(a)] == a:
         return root, "alias: nested"
     name = ctx.anchor()
     if draw(st.integers(0, 5)) == 0:
@@ -1410,7 +2096,7 @@ def op_merge(draw, root, ctx):
     i = draw(st.integers(0, len(ds) - 2))
     j = draw(st.integers(i + 1, len(ds) - 1))
     src, dst = ds[i], ds[j]
-    if dst[:len(src)] == src or src[:len(dst)] == dst:
+    if dst[: len(src)] == src or src[: len(dst)] == dst:
         return root, "merge: nested"
     name = ctx.anchor()
     src_value = get(root, src)
@@ -1418,8 +2104,12 @@ def op_merge(draw, root, ctx):
     target = get(root, dst)
     kept = {k: v for k, v in target.items() if draw(st.integers(0, 2))}  # inherit the dropped keys
     how = draw(st.sampled_from(["alias", "alias", "list", "scalar", "inline"]))
-    merged = {"alias": Raw(f"*{name}"), "list": Raw(f"[*{name}, {{extra: 1}}]"), "scalar": Raw("5"),
-              "inline": Raw("{a: 1}")}[how]
+    merged = {
+        "alias": Raw(f"*{name}"),
+        "list": Raw(f"[*{name}, {{extra: 1}}]"),
+        "scalar": Raw("5"),
+        "inline": Raw("{a: 1}"),
+    }[how]
     pairs = [(Raw("<<"), merged)] + list(kept.items())
     if draw(st.integers(0, 3)) == 0:
         pairs.append((Raw("<<"), Raw(f"*{name}")))  # two merge keys
@@ -1437,7 +2127,7 @@ def op_bomb(draw, root, ctx):
     if kind == "bomb":
         width = draw(st.integers(2, 10))
         depth = draw(st.integers(1, 8))
-        while width ** depth > 10**7:
+        while width**depth > 10**7:
             depth -= 1
         levels = [f"&b0 [{', '.join(['x'] * width)}]"]
         for d in range(1, depth + 1):
@@ -1460,9 +2150,30 @@ def op_tag(draw, root, ctx):
         return root, "tag: nothing"
     p = draw(st.sampled_from(ps))
     v = get(root, p)
-    tag = draw(st.sampled_from(["!foo", "!!str", "!!int", "!!float", "!!bool", "!!null", "!!binary", "!!timestamp",
-                                "!!set", "!!omap", "!!map", "!!seq", "!!python/object:os.system", "!<x>", "!", "!!merge",
-                                "!!python/object/apply:builtins.print", "!e!x"]))
+    tag = draw(
+        st.sampled_from(
+            [
+                "!foo",
+                "!!str",
+                "!!int",
+                "!!float",
+                "!!bool",
+                "!!null",
+                "!!binary",
+                "!!timestamp",
+                "!!set",
+                "!!omap",
+                "!!map",
+                "!!seq",
+                "!!python/object:os.system",
+                "!<x>",
+                "!",
+                "!!merge",
+                "!!python/object/apply:builtins.print",
+                "!e!x",
+            ]
+        )
+    )
     inline = _scalar(v) if _is_scalar(v) else json.dumps(v, default=str)
     put(root, p, Raw(f"{tag} {inline}"))
     return root, f"{show_path(p)}: tag {tag}"
@@ -1506,6 +2217,7 @@ def op_root(draw, root, ctx):
 
 # --- structural mutations of hand-written specs ------------------------------------------------
 
+
 def _joints(draw, root):
     normalize_links(root)
     return joints_of(root)
@@ -1539,8 +2251,20 @@ def s_link_edit(draw, root, ctx):
         return root, "link edit: nothing"
     i = draw(st.integers(0, len(js) - 1))
     base = root.get("base", "base")
-    how = draw(st.sampled_from(["self", "unknown", "child-is-base", "duplicate-child", "parent-later", "branch-base",
-                                "branch", "missing-parent-key"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "self",
+                "unknown",
+                "child-is-base",
+                "duplicate-child",
+                "parent-later",
+                "branch-base",
+                "branch",
+                "missing-parent-key",
+            ]
+        )
+    )
     j = js[i]
     if how == "self":
         j["parent"] = j["child"]
@@ -1572,8 +2296,11 @@ def s_reorder(draw, root, ctx):
 
 def s_frames(draw, root, ctx):
     links = links_of(root)
-    how = draw(st.sampled_from(["unknown-link", "on-base", "named-like-link", "duplicate", "empty", "not-a-list",
-                                "missing-parent"]))
+    how = draw(
+        st.sampled_from(
+            ["unknown-link", "on-base", "named-like-link", "duplicate", "empty", "not-a-list", "missing-parent"]
+        )
+    )
     frames = root.get("frames") if isinstance(root.get("frames"), list) else []
     if how == "unknown-link":
         frames = frames + [{"name": "f", "parent": draw(names())}]
@@ -1601,8 +2328,23 @@ def s_couplings(draw, root, ctx):
         return root, "couplings: no moving joint"
     a = draw(st.sampled_from(moving))
     b = draw(st.sampled_from(moving))
-    how = draw(st.sampled_from(["self", "fixed", "chain", "twice", "empty", "joints-key", "ratio", "valid",
-                                "unknown", "not-a-list", "both"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "self",
+                "fixed",
+                "chain",
+                "twice",
+                "empty",
+                "joints-key",
+                "ratio",
+                "valid",
+                "unknown",
+                "not-a-list",
+                "both",
+            ]
+        )
+    )
     existing = root.get("couplings") if isinstance(root.get("couplings"), list) else []
     if how == "self":
         new = existing + [{"joint": a, "master": a}]
@@ -1640,17 +2382,38 @@ def _matrix(draw, rows, cols, entries=None):
 
 def s_actuation(draw, root, ctx):
     js = _joints(draw, root)
-    coupled = {c.get("joint") for c in root.get("couplings", []) if isinstance(c, dict)} \
-        if isinstance(root.get("couplings"), list) else set()
+    coupled = (
+        {c.get("joint") for c in root.get("couplings", []) if isinstance(c, dict)}
+        if isinstance(root.get("couplings"), list)
+        else set()
+    )
     independent = [j["name"] for j in js if j.get("type") != "fixed" and j["name"] not in coupled]
     every = [j["name"] for j in js]
     if not every:
         return root, "actuation: no joints"
-    how = draw(st.sampled_from(["empty", "shape", "singular", "near-singular", "huge", "tiny", "dup-motor",
-                                "motor-count", "friction-count", "twice", "coupled-or-fixed", "valid", "not-a-map",
-                                "matrix-scalar", "unknown-joint"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "empty",
+                "shape",
+                "singular",
+                "near-singular",
+                "huge",
+                "tiny",
+                "dup-motor",
+                "motor-count",
+                "friction-count",
+                "twice",
+                "coupled-or-fixed",
+                "valid",
+                "not-a-map",
+                "matrix-scalar",
+                "unknown-joint",
+            ]
+        )
+    )
     n = len(independent) or 1
-    sel = independent[:draw(st.integers(1, n))] if independent else every[:1]
+    sel = independent[: draw(st.integers(1, n))] if independent else every[:1]
     k = len(sel)
     act = {"joints": sel, "matrix": [[float(r == c) + (0.5 if c == r + 1 else 0) for c in range(k)] for r in range(k)]}
     if how == "empty":
@@ -1661,8 +2424,9 @@ def s_actuation(draw, root, ctx):
         row = [draw(st.integers(-2, 2)) for _ in range(k)]
         act["matrix"] = [[x * (r + 1) for x in row] for r in range(k)]
     elif how == "near-singular":
-        act["matrix"] = [[1.0 + (1e-13 if r == c == 0 else 0.0) for c in range(k)] for r in range(k)] if k > 1 \
-            else [[1e-13]]
+        act["matrix"] = (
+            [[1.0 + (1e-13 if r == c == 0 else 0.0) for c in range(k)] for r in range(k)] if k > 1 else [[1e-13]]
+        )
     elif how == "huge":
         act["matrix"] = [[1e308 if r == c else 1e307 for c in range(k)] for r in range(k)]
     elif how == "tiny":
@@ -1708,10 +2472,26 @@ def s_physics(draw, root, ctx):
     if not js:
         return root, "physics: nothing"
     j = draw(st.sampled_from(js))
-    how = draw(st.sampled_from(["axis", "mass", "inertia", "no-inertials", "armature", "friction", "gravity", "origin"]))
+    how = draw(
+        st.sampled_from(["axis", "mass", "inertia", "no-inertials", "armature", "friction", "gravity", "origin"])
+    )
     if how == "axis":
-        j["axis"] = draw(st.sampled_from([[0, 0, 0], [1, 1, 0], [1e-7, 0, 1], [1e308, 1e308, 0], [5e-324, 0, 0],
-                                          [0.6, 0.8, 0], [1, 1e-7, 0], [-1, 0, 0], [Raw(".nan"), 0, 1], [1, 0]]))
+        j["axis"] = draw(
+            st.sampled_from(
+                [
+                    [0, 0, 0],
+                    [1, 1, 0],
+                    [1e-7, 0, 1],
+                    [1e308, 1e308, 0],
+                    [5e-324, 0, 0],
+                    [0.6, 0.8, 0],
+                    [1, 1e-7, 0],
+                    [-1, 0, 0],
+                    [Raw(".nan"), 0, 1],
+                    [1, 0],
+                ]
+            )
+        )
         if j.get("type") == "fixed":
             j["type"] = "revolute"
     elif how == "mass":
@@ -1722,28 +2502,54 @@ def s_physics(draw, root, ctx):
         j.setdefault("inertial", {"mass": 1.0})
         if isinstance(j["inertial"], dict):
             vals = st.sampled_from([0, 1e-3, -1e-3, 1e308, 1e-300, 1.0, "1e308*10", 1e154])
-            j["inertial"]["inertia"] = {k: draw(vals) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
-                                        if k in ("ixx", "iyy", "izz") or draw(st.booleans())}
+            j["inertial"]["inertia"] = {
+                k: draw(vals)
+                for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+                if k in ("ixx", "iyy", "izz") or draw(st.booleans())
+            }
     elif how == "no-inertials":
         for x in js:
             x.pop("inertial", None)
     elif how == "armature":
         j["armature"] = draw(st.sampled_from([-1, 0, 1e308, 1e-300, "-0.0"]))
     elif how == "friction":
-        j["friction"] = {k: draw(st.sampled_from([-1, 0, 1e308, "nan", "1/0"])) for k in ("viscous", "coulomb", "static")
-                         if draw(st.booleans())}
+        j["friction"] = {
+            k: draw(st.sampled_from([-1, 0, 1e308, "nan", "1/0"]))
+            for k in ("viscous", "coulomb", "static")
+            if draw(st.booleans())
+        }
     elif how == "gravity":
-        root["gravity"] = draw(st.sampled_from([[0, 0, 0], [0, 0, 1e308], [0, 0], [0, 0, 0, 0], "down",
-                                                [0, 0, "-9.81*1e307"], [0, "g", 0]]))
+        root["gravity"] = draw(
+            st.sampled_from(
+                [[0, 0, 0], [0, 0, 1e308], [0, 0], [0, 0, 0, 0], "down", [0, 0, "-9.81*1e307"], [0, "g", 0]]
+            )
+        )
     else:
-        j["origin"] = {"xyz": [draw(st.sampled_from([0, 1e6, -1e6, 1e-300, 1e308])) for _ in range(3)],
-                       "rpy": [draw(st.sampled_from([0, 1e6, "pi", "-pi/2", 1e300])) for _ in range(3)]}
+        j["origin"] = {
+            "xyz": [draw(st.sampled_from([0, 1e6, -1e6, 1e-300, 1e308])) for _ in range(3)],
+            "rpy": [draw(st.sampled_from([0, 1e6, "pi", "-pi/2", 1e300])) for _ in range(3)],
+        }
     return root, f"joint {j['name']!r}: {how}"
 
 
 def s_parameters(draw, root, ctx):
-    how = draw(st.sampled_from(["reserved", "set-unknown", "set-negative", "set-formula", "set-empty", "kin-unknown",
-                                "kin-dup", "kin-string", "not-a-map", "value-formula", "many"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "reserved",
+                "set-unknown",
+                "set-negative",
+                "set-formula",
+                "set-empty",
+                "kin-unknown",
+                "kin-dup",
+                "kin-string",
+                "not-a-map",
+                "value-formula",
+                "many",
+            ]
+        )
+    )
     ps = params_of(root)
     if how == "reserved":
         root.setdefault("parameters", {})
@@ -1751,8 +2557,12 @@ def s_parameters(draw, root, ctx):
             root["parameters"][draw(st.sampled_from(RESERVED_WORDS + ["__builtins__", "np", "math"]))] = 1.0
     elif how.startswith("set-"):
         p = draw(st.sampled_from(ps)) if ps else "x"
-        value = {"set-unknown": {"nope": 1.0}, "set-negative": {p: -1.0}, "set-formula": {p: f"{p}*2"},
-                 "set-empty": {}}[how]
+        value = {
+            "set-unknown": {"nope": 1.0},
+            "set-negative": {p: -1.0},
+            "set-formula": {p: f"{p}*2"},
+            "set-empty": {},
+        }[how]
         root["parameter_sets"] = {draw(st.sampled_from(["s", "class", "a-b", "", "__init__"])): value}
     elif how == "kin-unknown":
         root["kinematic_parameters"] = [draw(names())]
@@ -1776,13 +2586,37 @@ def s_urdf_spec(draw, root, ctx):
     key = draw(st.sampled_from(["tip", "base", "urdf"]))
     links = ["base_link", "upper", "lower", "tool", "side", "finger_tip_link", "finger_upper_link", "panda_link0"]
     if key == "urdf":
-        value = draw(st.one_of(st.sampled_from([
-            "", ".", "/", "/etc/passwd", "/proc/self/status", "/dev/null", "/dev/zero", "example-robot-data://",
-            "example-robot-data://../../../../../../etc/passwd", "example-robot-data://finger_edu_description",
-            "x" * 300, "a/" * 3000, "a\x00b", "tiny_arm.urdf/", "TINY_ARM.URDF", "./tiny_arm.urdf",
-            "~/tiny_arm.urdf", "http://example.com/x.urdf", "file:///etc/passwd", "spec.yaml",
-            "example-robot-data://panda_description/urdf/panda.urdf", "../" * 40 + "etc/passwd"]),
-            weird_values([])))
+        value = draw(
+            st.one_of(
+                st.sampled_from(
+                    [
+                        "",
+                        ".",
+                        "/",
+                        "/etc/passwd",
+                        "/proc/self/status",
+                        "/dev/null",
+                        "/dev/zero",
+                        "example-robot-data://",
+                        "example-robot-data://../../../../../../etc/passwd",
+                        "example-robot-data://finger_edu_description",
+                        "x" * 300,
+                        "a/" * 3000,
+                        "a\x00b",
+                        "tiny_arm.urdf/",
+                        "TINY_ARM.URDF",
+                        "./tiny_arm.urdf",
+                        "~/tiny_arm.urdf",
+                        "http://example.com/x.urdf",
+                        "file:///etc/passwd",
+                        "spec.yaml",
+                        "example-robot-data://panda_description/urdf/panda.urdf",
+                        "../" * 40 + "etc/passwd",
+                    ]
+                ),
+                weird_values([]),
+            )
+        )
     else:
         value = draw(st.one_of(st.sampled_from(links), weird_values([]), names()))
     root[key] = value
@@ -1824,27 +2658,123 @@ def s_degenerate(draw, root, ctx):
     return root, f"joint {j['name']!r}: {how}"
 
 
-STRUCTURE_OPS = [s_empty_joints, s_only_fixed, s_cycle, s_link_edit, s_link_edit, s_reorder, s_frames, s_couplings,
-                 s_couplings, s_actuation, s_actuation, s_transmission, s_physics, s_physics, s_parameters,
-                 s_urdf_spec, s_degenerate]
+STRUCTURE_OPS = [
+    s_empty_joints,
+    s_only_fixed,
+    s_cycle,
+    s_link_edit,
+    s_link_edit,
+    s_reorder,
+    s_frames,
+    s_couplings,
+    s_couplings,
+    s_actuation,
+    s_actuation,
+    s_transmission,
+    s_physics,
+    s_physics,
+    s_parameters,
+    s_urdf_spec,
+    s_degenerate,
+]
 
 
 # --- byte-level mutations of the text -----------------------------------------------------------
 
-INSERT_BYTES = [b"\x00", b"\xff", b"\xfe", b"\xc3(", b"\xed\xa0\x80", b"\xef\xbb\xbf", b"\t", b"\x1b[31m", b"\x07",
-                b"\r", b"\r\n", b"\xc2\x85", "\u2028".encode(), b"\x0c", b"\x7f", b"\xc2\x9b", b"\x80", b"\xf4\x90\x80\x80",
-                b"\xc0\xaf", b"&", b"*", b"!", b"%", b"@", b"`", b"|", b">", b"? ", b": ", b"- ", b"{", b"}", b"[", b"]",
-                b"#", b"'", b'"', b"\\"]
-PREFIXES = ["%YAML 1.1\n---\n", "%YAML 1.2\n---\n", "%YAML 2.0\n---\n", "%TAG !e! tag:example.com,2000:\n---\n",
-            "--- !!map\n", "---\n", "--- |\n", "...\n", "%FOO bar\n---\n", "# comment\n", "\ufeff", "\ufeff\ufeff",
-            "&root\n", "!!seq\n"]
-SUFFIXES = ["\n---\nname: second\n", "\n...\n", "\n...\n---\n", "\n: :", "\n]", "\n&a", "\n*undefined", "\n? x",
-            "\n!", "\n@", "\n`", "\n\t", "\nname: dup\n", "\n" + " " * 5 + "x: 1\n", "\x00", "\n# end \xe9"]
+INSERT_BYTES = [
+    b"\x00",
+    b"\xff",
+    b"\xfe",
+    b"\xc3(",
+    b"\xed\xa0\x80",
+    b"\xef\xbb\xbf",
+    b"\t",
+    b"\x1b[31m",
+    b"\x07",
+    b"\r",
+    b"\r\n",
+    b"\xc2\x85",
+    "\u2028".encode(),
+    b"\x0c",
+    b"\x7f",
+    b"\xc2\x9b",
+    b"\x80",
+    b"\xf4\x90\x80\x80",
+    b"\xc0\xaf",
+    b"&",
+    b"*",
+    b"!",
+    b"%",
+    b"@",
+    b"`",
+    b"|",
+    b">",
+    b"? ",
+    b": ",
+    b"- ",
+    b"{",
+    b"}",
+    b"[",
+    b"]",
+    b"#",
+    b"'",
+    b'"',
+    b"\\",
+]
+PREFIXES = [
+    "%YAML 1.1\n---\n",
+    "%YAML 1.2\n---\n",
+    "%YAML 2.0\n---\n",
+    "%TAG !e! tag:example.com,2000:\n---\n",
+    "--- !!map\n",
+    "---\n",
+    "--- |\n",
+    "...\n",
+    "%FOO bar\n---\n",
+    "# comment\n",
+    "\ufeff",
+    "\ufeff\ufeff",
+    "&root\n",
+    "!!seq\n",
+]
+SUFFIXES = [
+    "\n---\nname: second\n",
+    "\n...\n",
+    "\n...\n---\n",
+    "\n: :",
+    "\n]",
+    "\n&a",
+    "\n*undefined",
+    "\n? x",
+    "\n!",
+    "\n@",
+    "\n`",
+    "\n\t",
+    "\nname: dup\n",
+    "\n" + " " * 5 + "x: 1\n",
+    "\x00",
+    "\n# end \xe9",
+]
 
 
 def mutate_bytes(draw, text: str) -> tuple[bytes, str]:
-    how = draw(st.sampled_from(["insert", "insert", "prefix", "suffix", "encode", "truncate", "line", "line",
-                                "newlines", "empty", "replace-char"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "insert",
+                "insert",
+                "prefix",
+                "suffix",
+                "encode",
+                "truncate",
+                "line",
+                "line",
+                "newlines",
+                "empty",
+                "replace-char",
+            ]
+        )
+    )
     data = text.encode("utf-8")
     if how == "insert":
         at = draw(st.integers(0, len(data)))
@@ -1878,7 +2808,7 @@ def mutate_bytes(draw, text: str) -> tuple[bytes, str]:
         elif op == "indent":
             lines[i] = " " * draw(st.integers(1, 3)) + line
         elif op == "dedent":
-            lines[i] = line[draw(st.integers(1, 3)):] if line.startswith(" ") else line
+            lines[i] = line[draw(st.integers(1, 3)) :] if line.startswith(" ") else line
         else:
             lines[i] = line.replace("  ", "\t")
         return "".join(lines).encode("utf-8"), f"line {i + 1}: {op}"
@@ -1886,22 +2816,93 @@ def mutate_bytes(draw, text: str) -> tuple[bytes, str]:
         nl = draw(st.sampled_from(["\r\n", "\r", "\u2028", "\x85"]))
         return text.replace("\n", nl).encode("utf-8"), f"line ends {nl!r}"
     if how == "empty":
-        e = draw(st.sampled_from([b"", b"\n", b" ", b"---", b"---\n...\n", b"# only a comment\n", b"~", b"null",
-                                  b"[]", b"{}", b"\xef\xbb\xbf", b"\x00"]))
+        e = draw(
+            st.sampled_from(
+                [
+                    b"",
+                    b"\n",
+                    b" ",
+                    b"---",
+                    b"---\n...\n",
+                    b"# only a comment\n",
+                    b"~",
+                    b"null",
+                    b"[]",
+                    b"{}",
+                    b"\xef\xbb\xbf",
+                    b"\x00",
+                ]
+            )
+        )
         return e, f"whole file {e!r}"
     at = draw(st.integers(0, max(0, len(text) - 1)))
     ch = draw(st.sampled_from(["\x00", "\x1b", "\u202e", "\ufeff", "\ufffe", "\x85", "\u00a0", "\t", ":", "#", "-"]))
-    return (text[:at] + ch + text[at + 1:]).encode("utf-8", "surrogatepass"), f"character {at} -> {ch!r}"
+    return (text[:at] + ch + text[at + 1 :]).encode("utf-8", "surrogatepass"), f"character {at} -> {ch!r}"
 
 
 # --- URDF mutations --------------------------------------------------------------------------
 
-URDF_ATTR_VALUES = ["", " ", "abc", "nan", "NaN", "inf", "-inf", "1e400", "-1e400", "1e-400", "1", "0", "-1", "-0.5",
-                    "1 2", "1 2 3 4", "1,2,3", "1  2  3", "\t1\n2 3", "0x1", "1_0", "\u00bd", "\uff11 \uff12 \uff13",
-                    "1e308 1e308 1e308", "0 0 0", "nan nan nan", "inf 0 0", "1 2 three", "None", "[1,2,3]", "-", "+",
-                    ".", "1.2.3", "1e", "1e308", "-1e308", "5e-324", "0 0 1e-7", "1 1 1"]
-NUMERIC_ATTRS = {"xyz", "rpy", "value", "ixx", "iyy", "izz", "ixy", "ixz", "iyz", "damping", "friction", "lower",
-                 "upper", "effort", "velocity", "multiplier", "offset"}
+URDF_ATTR_VALUES = [
+    "",
+    " ",
+    "abc",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "1e400",
+    "-1e400",
+    "1e-400",
+    "1",
+    "0",
+    "-1",
+    "-0.5",
+    "1 2",
+    "1 2 3 4",
+    "1,2,3",
+    "1  2  3",
+    "\t1\n2 3",
+    "0x1",
+    "1_0",
+    "\u00bd",
+    "\uff11 \uff12 \uff13",
+    "1e308 1e308 1e308",
+    "0 0 0",
+    "nan nan nan",
+    "inf 0 0",
+    "1 2 three",
+    "None",
+    "[1,2,3]",
+    "-",
+    "+",
+    ".",
+    "1.2.3",
+    "1e",
+    "1e308",
+    "-1e308",
+    "5e-324",
+    "0 0 1e-7",
+    "1 1 1",
+]
+NUMERIC_ATTRS = {
+    "xyz",
+    "rpy",
+    "value",
+    "ixx",
+    "iyy",
+    "izz",
+    "ixy",
+    "ixz",
+    "iyz",
+    "damping",
+    "friction",
+    "lower",
+    "upper",
+    "effort",
+    "velocity",
+    "multiplier",
+    "offset",
+}
 
 
 def _element(draw, root, tags=None):
@@ -1915,9 +2916,30 @@ def _parent_map(root):
 
 def mutate_urdf_tree(draw, root, spec) -> str:
     """Mutate the parsed URDF in place; ``spec`` (parsed YAML) may be edited to match."""
-    how = draw(st.sampled_from(["attr", "attr", "attr", "attr-delete", "delete", "delete", "duplicate", "cycle",
-                                "mimic", "type", "rename", "rename-valid", "disconnected", "root", "inertia", "axis",
-                                "namespace", "unknown"]))
+    how = draw(
+        st.sampled_from(
+            [
+                "attr",
+                "attr",
+                "attr",
+                "attr-delete",
+                "delete",
+                "delete",
+                "duplicate",
+                "cycle",
+                "mimic",
+                "type",
+                "rename",
+                "rename-valid",
+                "disconnected",
+                "root",
+                "inertia",
+                "axis",
+                "namespace",
+                "unknown",
+            ]
+        )
+    )
     links = [el.get("name") for el in root.findall("link")]
     joints = root.findall("joint")
     if how == "attr":
@@ -1926,8 +2948,13 @@ def mutate_urdf_tree(draw, root, spec) -> str:
         if el is None or not el.attrib:
             return "attr: nothing"
         attr = draw(st.sampled_from(sorted(el.attrib)))
-        value = draw(st.one_of(st.sampled_from(URDF_ATTR_VALUES), st.text(max_size=8),
-                               st.lists(st.floats(), min_size=0, max_size=5).map(lambda xs: " ".join(map(repr, xs)))))
+        value = draw(
+            st.one_of(
+                st.sampled_from(URDF_ATTR_VALUES),
+                st.text(max_size=8),
+                st.lists(st.floats(), min_size=0, max_size=5).map(lambda xs: " ".join(map(repr, xs))),
+            )
+        )
         el.set(attr, value)
         return f"<{el.tag} {attr}={value!r}>"
     if how == "attr-delete":
@@ -1938,8 +2965,11 @@ def mutate_urdf_tree(draw, root, spec) -> str:
         del el.attrib[attr]
         return f"<{el.tag}>: delete attribute {attr}"
     if how == "delete":
-        el = _element(draw, root, {"child", "parent", "mass", "inertia", "origin", "axis", "inertial", "link", "joint",
-                                   "dynamics", "limit"})
+        el = _element(
+            draw,
+            root,
+            {"child", "parent", "mass", "inertia", "origin", "axis", "inertial", "link", "joint", "dynamics", "limit"},
+        )
         if el is None:
             return "delete: nothing"
         _parent_map(root)[el].remove(el)
@@ -1970,8 +3000,22 @@ def mutate_urdf_tree(draw, root, spec) -> str:
         return f"joint {j.get('name')!r}: mimic {other!r} {m.attrib}"
     if how == "type" and joints:
         j = draw(st.sampled_from(joints))
-        t = draw(st.sampled_from(["floating", "planar", "continuous", "prismatic", "revolute", "fixed", "", "bogus",
-                                  "REVOLUTE", "spherical"]))
+        t = draw(
+            st.sampled_from(
+                [
+                    "floating",
+                    "planar",
+                    "continuous",
+                    "prismatic",
+                    "revolute",
+                    "fixed",
+                    "",
+                    "bogus",
+                    "REVOLUTE",
+                    "spherical",
+                ]
+            )
+        )
         j.set("type", t)
         if t in ("revolute", "prismatic") and j.find("limit") is None and draw(st.booleans()):
             ET.SubElement(j, "limit", {"lower": "-1", "upper": "1", "effort": "1", "velocity": "1"})
@@ -1980,7 +3024,9 @@ def mutate_urdf_tree(draw, root, spec) -> str:
         old = draw(st.sampled_from(links))
         new = draw(valid_names() if how == "rename-valid" else names())
         for el in root.iter():
-            if (el.tag == "link" and el.get("name") == old) or (el.tag in ("parent", "child") and el.get("link") == old):
+            if (el.tag == "link" and el.get("name") == old) or (
+                el.tag in ("parent", "child") and el.get("link") == old
+            ):
                 el.set("name" if el.tag == "link" else "link", new)
         if how == "rename-valid" and isinstance(spec, dict):
             for key in ("base", "tip"):
@@ -2022,16 +3068,22 @@ def mutate_urdf_tree(draw, root, spec) -> str:
         ax = j.find("axis")
         if ax is None:
             ax = ET.SubElement(j, "axis")
-        value = draw(st.sampled_from(["0 0 0", "1 1 0", "1e-300 0 0", "1e308 1e308 0", "0 0 -1", "nan 0 0", "1 0",
-                                      "0.6 0.8 0", "1e200 0 0"]))
+        value = draw(
+            st.sampled_from(
+                ["0 0 0", "1 1 0", "1e-300 0 0", "1e308 1e308 0", "0 0 -1", "nan 0 0", "1 0", "0.6 0.8 0", "1e200 0 0"]
+            )
+        )
         ax.set("xyz", value)
         return f"joint {j.get('name')!r}: axis {value!r}"
     if how == "namespace":
         root.set("xmlns", "http://example.com/urdf")
         return "default namespace on <robot>"
     el = _element(draw, root)
-    ET.SubElement(el, draw(st.sampled_from(["gazebo", "transmission", "foo", "link", "joint", "inertial", "mass"])),
-                  {"name": "extra"})
+    ET.SubElement(
+        el,
+        draw(st.sampled_from(["gazebo", "transmission", "foo", "link", "joint", "inertial", "mass"])),
+        {"name": "extra"},
+    )
     return f"<{el.tag}>: add an unknown child"
 
 
@@ -2049,17 +3101,27 @@ def mutate_urdf_bytes(draw, data: bytes) -> tuple[bytes, str]:
     if how == "entity":
         m = re.search(r'"(-?\d+\.\d+)"', rest)
         if m:
-            rest = rest[:m.start()] + '"&len;"' + rest[m.end():]
+            rest = rest[: m.start()] + '"&len;"' + rest[m.end() :]
         value = m.group(1) if m else "0.1"
         return (head + f'\n<!DOCTYPE robot [<!ENTITY len "{value}">]>' + rest).encode(), "DOCTYPE entity &len;"
     if how == "bomb":
         width, depth = draw(st.integers(2, 10)), draw(st.integers(1, 6))
         ents = ['<!ENTITY e0 "lol">'] + [f'<!ENTITY e{d} "{f"&e{d - 1};" * width}">' for d in range(1, depth + 1)]
-        doc = head + "\n<!DOCTYPE robot [" + "".join(ents) + "]>" + rest.replace("<robot ", f'<robot bomb="&e{depth};" ', 1)
+        doc = (
+            head
+            + "\n<!DOCTYPE robot ["
+            + "".join(ents)
+            + "]>"
+            + rest.replace("<robot ", f'<robot bomb="&e{depth};" ', 1)
+        )
         return doc.encode(), f"entity bomb {width}**{depth}"
     if how == "external":
         target = draw(st.sampled_from(["file:///etc/passwd", "/dev/zero", "http://example.com/x", "missing.ent"]))
-        doc = head + f'\n<!DOCTYPE robot [<!ENTITY ext SYSTEM "{target}">]>' + rest.replace("<robot ", '<robot x="&ext;" ', 1)
+        doc = (
+            head
+            + f'\n<!DOCTYPE robot [<!ENTITY ext SYSTEM "{target}">]>'
+            + rest.replace("<robot ", '<robot x="&ext;" ', 1)
+        )
         return doc.encode(), f"external entity {target}"
     if how == "truncate":
         at = draw(st.integers(0, max(0, len(data) - 1)))
@@ -2067,14 +3129,15 @@ def mutate_urdf_bytes(draw, data: bytes) -> tuple[bytes, str]:
     if how == "corrupt":
         at = draw(st.integers(0, max(0, len(data) - 1)))
         b = draw(st.sampled_from([b"\xff", b"\x00", b"<", b"&", b'"', b"\xe9", b"\x80"]))
-        return data[:at] + b + data[at + 1:], f"URDF byte {at} -> {b!r}"
+        return data[:at] + b + data[at + 1 :], f"URDF byte {at} -> {b!r}"
     if how == "bom":
         bom = draw(st.sampled_from([b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff"]))
         return bom + data, f"URDF BOM {bom!r}"
     if how == "encoding":
         enc = draw(st.sampled_from(["UTF-16", "latin-1", "ascii", "bogus"]))
-        return re.sub(rb'encoding="[^"]*"', b"", data).replace(b"<?xml version=\"1.0\"", f'<?xml version="1.0" encoding="{enc}"'.encode(), 1), \
-            f"URDF declares encoding {enc}"
+        return re.sub(rb'encoding="[^"]*"', b"", data).replace(
+            b'<?xml version="1.0"', f'<?xml version="1.0" encoding="{enc}"'.encode(), 1
+        ), f"URDF declares encoding {enc}"
     if how == "nul":
         at = draw(st.integers(0, max(0, len(data) - 1)))
         return data[:at] + b"\x00" + data[at:], f"URDF NUL at byte {at}"
@@ -2088,14 +3151,56 @@ def mutate_urdf_bytes(draw, data: bytes) -> tuple[bytes, str]:
 # Case strategies
 # --------------------------------------------------------------------------------------------
 
-VALUE_OPS = [op_replace, op_replace, op_replace, op_delete, op_delete, op_unknown_key, op_duplicate_key, op_wrap,
-             op_swap, op_formula, op_formula, op_formula, op_equivalent, op_rename, op_rename, op_collide, op_add_frames,
-             op_text_fields, op_structure, op_structure, op_structure, op_structure]
+VALUE_OPS = [
+    op_replace,
+    op_replace,
+    op_replace,
+    op_delete,
+    op_delete,
+    op_unknown_key,
+    op_duplicate_key,
+    op_wrap,
+    op_swap,
+    op_formula,
+    op_formula,
+    op_formula,
+    op_equivalent,
+    op_rename,
+    op_rename,
+    op_collide,
+    op_add_frames,
+    op_text_fields,
+    op_structure,
+    op_structure,
+    op_structure,
+    op_structure,
+]
 LOAD_ONLY_OPS = [s_many]  # valid but large: fast to load, slow (by design) to build
-SYNTAX_OPS = [op_alias, op_alias, op_merge, op_merge, op_bomb, op_tag, op_tag, op_deep, op_long, op_root,
-              op_duplicate_key]
-LIKELY_VALID_OPS = [op_text_fields, s_degenerate, op_equivalent, op_equivalent, lambda d, r, c: op_rename(d, r, c, valid=True),
-                    lambda d, r, c: op_rename(d, r, c, valid=True), op_add_frames, op_collide, op_merge, op_alias]
+SYNTAX_OPS = [
+    op_alias,
+    op_alias,
+    op_merge,
+    op_merge,
+    op_bomb,
+    op_tag,
+    op_tag,
+    op_deep,
+    op_long,
+    op_root,
+    op_duplicate_key,
+]
+LIKELY_VALID_OPS = [
+    op_text_fields,
+    s_degenerate,
+    op_equivalent,
+    op_equivalent,
+    lambda d, r, c: op_rename(d, r, c, valid=True),
+    lambda d, r, c: op_rename(d, r, c, valid=True),
+    op_add_frames,
+    op_collide,
+    op_merge,
+    op_alias,
+]
 
 
 def _load_base(base: Base):
@@ -2130,7 +3235,7 @@ def yaml_cases(draw, bases, ops, text_chance=0, max_ops=3, raw_text_chance=0):
     return Case(base.name, log, data, files, dict(base.files))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _normalized_urdf(data: bytes) -> bytes:
     return b'<?xml version="1.0"?>\n' + ET.tostring(ET.fromstring(data), encoding="unicode").encode("utf-8")
 
@@ -2151,7 +3256,7 @@ def urdf_cases(draw, bases, likely_valid=False):
         else:
             try:
                 tree = ET.fromstring(data)
-            except Exception:  # noqa: BLE001 - an earlier byte mutation made it unparsable
+            except Exception:
                 continue
             if likely_valid:
                 desc = _likely_valid_urdf(draw, tree, spec_root)
@@ -2161,8 +3266,11 @@ def urdf_cases(draw, bases, likely_valid=False):
         log.append(desc)
     if not likely_valid and draw(st.integers(0, 4)) == 0:
         ctx = Ctx(base, [])
-        spec_root, desc = draw(st.sampled_from([s_urdf_spec, op_add_frames, op_replace, op_unknown_key, s_couplings,
-                                                s_actuation, op_merge]))(draw, spec_root, ctx)
+        spec_root, desc = draw(
+            st.sampled_from(
+                [s_urdf_spec, op_add_frames, op_replace, op_unknown_key, s_couplings, s_actuation, op_merge]
+            )
+        )(draw, spec_root, ctx)
         log.append(desc)
     return Case(base.name, log, to_yaml(spec_root).encode("utf-8", "surrogatepass"), {name: data}, {name: original})
 
@@ -2175,7 +3283,9 @@ def _likely_valid_urdf(draw, tree, spec_root) -> str:
         old = draw(st.sampled_from([el.get("name") for el in tree.findall("link")]))
         new = draw(valid_names())
         for el in tree.iter():
-            if (el.tag == "link" and el.get("name") == old) or (el.tag in ("parent", "child") and el.get("link") == old):
+            if (el.tag == "link" and el.get("name") == old) or (
+                el.tag in ("parent", "child") and el.get("link") == old
+            ):
                 el.set("name" if el.tag == "link" else "link", new)
         for key in ("base", "tip"):
             if spec_root.get(key) == old:
@@ -2226,10 +3336,15 @@ def _likely_valid_urdf(draw, tree, spec_root) -> str:
         spec_root.setdefault("frames", []).append(frame)
         return f"spec: frame {frame}"
     if what == "coupling":
-        spec_root["couplings"] = [{"joint": moving[1], "master": moving[0], "ratio": draw(st.sampled_from([0.5, -2.0]))}]
+        spec_root["couplings"] = [
+            {"joint": moving[1], "master": moving[0], "ratio": draw(st.sampled_from([0.5, -2.0]))}
+        ]
         return f"spec: couplings {spec_root['couplings']}"
-    spec_root["actuation"] = {"joints": moving[:2], "matrix": [[1, 1], [-1, 1]],
-                              "motors": draw(st.lists(valid_names(), min_size=2, max_size=2))}
+    spec_root["actuation"] = {
+        "joints": moving[:2],
+        "matrix": [[1, 1], [-1, 1]],
+        "motors": draw(st.lists(valid_names(), min_size=2, max_size=2)),
+    }
     return f"spec: actuation {spec_root['actuation']}"
 
 
@@ -2250,7 +3365,9 @@ def load_violations(case: Case, scratch: Path = _SCRATCH) -> tuple[list[Violatio
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def build_violations(case: Case, existing: Path, verify: bool, scratch: Path = _SCRATCH) -> tuple[list[Violation], Outcome]:
+def build_violations(
+    case: Case, existing: Path, verify: bool, scratch: Path = _SCRATCH
+) -> tuple[list[Violation], Outcome]:
     """Build ``case`` into a copy of the ``existing`` output folder."""
     folder = Path(tempfile.mkdtemp(prefix="fuzz-build-", dir=scratch))
     try:
@@ -2277,8 +3394,12 @@ def build_existing(root: Path, bases: list[Base]) -> Path:
         specs.append(str(case.write(root / "specs" / b.name)))
     out_dir = root / "generated"
     result = run_isolated(lambda: main(["build", *specs, "--out", str(out_dir), "--no-c"]), 240)
-    assert result.status == "returned" and result.value == 0, (result.summary(), result.stdout[-3000:],
-                                                               result.stderr[-3000:], result.traceback)
+    assert result.status == "returned" and result.value == 0, (
+        result.summary(),
+        result.stdout[-3000:],
+        result.stderr[-3000:],
+        result.traceback,
+    )
     return out_dir
 
 
@@ -2300,6 +3421,7 @@ def scratch(tmp_path_factory) -> Path:
 # --------------------------------------------------------------------------------------------
 # The tests
 # --------------------------------------------------------------------------------------------
+
 
 def _note(case: Case, out: Outcome) -> None:
     note(f"outcome: {out.summary()}")
@@ -2333,8 +3455,12 @@ def test_load_mutated_urdf(scratch, case):
 
 
 @fuzz_settings(20)
-@given(case=st.one_of(yaml_cases(BUILD_BASES, LIKELY_VALID_OPS, max_ops=2),
-                      yaml_cases(BUILD_BASES, VALUE_OPS + SYNTAX_OPS, text_chance=10, max_ops=2)))
+@given(
+    case=st.one_of(
+        yaml_cases(BUILD_BASES, LIKELY_VALID_OPS, max_ops=2),
+        yaml_cases(BUILD_BASES, VALUE_OPS + SYNTAX_OPS, text_chance=10, max_ops=2),
+    )
+)
 def test_build_mutated_spec(existing_output, scratch, case):
     """`modelgen build --no-c --no-verify` of mutated hand-written specs."""
     violations, out = build_violations(case, existing_output, verify=False, scratch=scratch)
@@ -2352,8 +3478,11 @@ def test_build_mutated_urdf(existing_output, scratch, case):
 
 
 @fuzz_settings(8)
-@given(case=st.one_of(yaml_cases(BUILD_BASES, LIKELY_VALID_OPS, max_ops=2),
-                      urdf_cases(BUILD_URDF_BASES, likely_valid=True)))
+@given(
+    case=st.one_of(
+        yaml_cases(BUILD_BASES, LIKELY_VALID_OPS, max_ops=2), urdf_cases(BUILD_URDF_BASES, likely_valid=True)
+    )
+)
 def test_build_mutated_spec_verified(existing_output, scratch, case):
     """`modelgen build --no-c` with the Pinocchio gate on mutations that keep a valid model:
     a valid spec must pass the gate (exit 0) or be rejected (exit 2), never exit 1."""
@@ -2376,8 +3505,12 @@ def test_emitter_round_trips():
     for base in ALL_BASES:
         data = yaml.safe_load(base.text)
         assert yaml.safe_load(to_yaml(data)) == data, base.name
-    tricky = {"a": [1, 2.5, -0.0, 1e-05, 1e300, None, True, "x y", "a\nb", "\u00e9\x00", "yes", "", "\u2028"],
-              "b": {"c": [{"d": 1, "e": [1, [2, {"f": "g"}]]}]}, "h": [], "i": {}}
+    tricky = {
+        "a": [1, 2.5, -0.0, 1e-05, 1e300, None, True, "x y", "a\nb", "\u00e9\x00", "yes", "", "\u2028"],
+        "b": {"c": [{"d": 1, "e": [1, [2, {"f": "g"}]]}]},
+        "h": [],
+        "i": {},
+    }
     assert yaml.safe_load(to_yaml(tricky)) == tricky
     doc = to_yaml(Pairs([("x", Anchored("a1", {"p": 1, "q": [1, 2]})), (Raw("<<"), Raw("*a1")), ("x", 2)]))
     assert "&a1" in doc and "<<: *a1" in doc and doc.count("\nx:") + doc.startswith("x:") == 2
@@ -2388,7 +3521,7 @@ def test_harness_kills_hangs_and_reports_crashes():
     crash and an escaping exception are reported, an executed input is noticed."""
     n = 9
     t0 = time.monotonic()
-    hang = run_isolated(lambda: n ** n ** n, 0.5)
+    hang = run_isolated(lambda: n**n**n, 0.5)
     assert hang.status == "timeout" and time.monotonic() - t0 < 0.5 * WALL_SLACK + 3, hang.summary()
     slow = run_isolated(lambda: sum(range(10**7)), 0.01, slack=1000)  # finishes, but over its CPU budget
     assert slow.status == "timeout" and "of CPU" in slow.detail, slow.summary()

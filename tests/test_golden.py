@@ -13,8 +13,8 @@ import pytest
 from modelgen.codegen import printer
 from modelgen.codegen.package import package_files
 from modelgen.codegen.printer import Header
-from modelgen.derive.describe import describe
 from modelgen.derive import derive
+from modelgen.derive.describe import describe
 from modelgen.spec.load import load_spec
 from tests.test_c_backend import PENDULUM
 

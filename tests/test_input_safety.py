@@ -25,14 +25,16 @@ ROOT = Path(__file__).resolve().parents[1]
 def _payload(marker: Path, tag: str) -> str:
     """Python that creates ``marker``.<tag> if it ever runs, wrapped in quote and comment breakers."""
     code = f"open({str(marker) + '.' + tag!r},'w').close()"
-    return f'x"""\n{code}\n"""\'\'\'\n{code}\n\'\'\'*/ #error {tag} /* ??/\n\\'
+    return f"x\"\"\"\n{code}\n\"\"\"'''\n{code}\n'''*/ #error {tag} /* ??/\n\\"
 
 
 def _hostile_spec(marker: Path) -> str:
     """A valid spec whose every free-text field breaks out of quotes and comments."""
+
     # names may not hold spaces or control characters, but quotes, backslashes and */ they may
     def name(tag):
         return f'n{tag}"""+open({str(marker) + "." + tag!r},"w").close()#*/\\\\??/\'\'\''
+
     desc = json.dumps(_payload(marker, "description"))
     return f"""\
 name: hostile
@@ -113,8 +115,12 @@ def test_hostile_text_show_and_verify(hostile):
     spec, out, marker, _ = hostile
     report = show(spec, "markdown", out)
     assert "\n#error" not in report and "\n```" not in report.split("## M")[0]
-    r = subprocess.run([sys.executable, "-m", "modelgen", "verify", str(spec), "--states", "2"],
-                       cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "modelgen", "verify", str(spec), "--states", "2"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     assert _ran(marker) == []
 
@@ -124,8 +130,12 @@ def test_model_names_that_break_a_package_are_rejected(tmp_path, name):
     text = _hostile_spec(tmp_path / "RAN").replace("name: hostile", f"name: {json.dumps(name)}")
     spec = tmp_path / "s.yaml"
     spec.write_text(text, encoding="utf-8")
-    r = subprocess.run([sys.executable, "-m", "modelgen", "build", str(spec), "--out", str(tmp_path / "g"), "--no-c"],
-                       cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "modelgen", "build", str(spec), "--out", str(tmp_path / "g"), "--no-c"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr + r.stdout
     assert f"{spec}:1 name=" in r.stdout + r.stderr
 
@@ -152,16 +162,34 @@ def test_c_comment_and_string_cannot_escape(text):
 @pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
 def test_c_escapes_compile_to_the_text(tmp_path):
     """Comments of hostile text compile under -Werror, and the string literals print the text back."""
-    texts = ["*/ int x; /*", "a */ b", "/* nested", "??/\nsplice", "back\\\nslash", "??=??(??)", "tab\tand\0nul",
-             "%s %n", "é ü ∂ 𝔸", '"quoted"', "end *", "/ start", "*//*", "\x7f\x1b[31m"]
-    lines = ['#include <stdio.h>', "int main(void)", "{"]
+    texts = [
+        "*/ int x; /*",
+        "a */ b",
+        "/* nested",
+        "??/\nsplice",
+        "back\\\nslash",
+        "??=??(??)",
+        "tab\tand\0nul",
+        "%s %n",
+        "é ü ∂ 𝔸",
+        '"quoted"',
+        "end *",
+        "/ start",
+        "*//*",
+        "\x7f\x1b[31m",
+    ]
+    lines = ["#include <stdio.h>", "int main(void)", "{"]
     for t in texts:
         lines += [f"    /* {c_comment(t)} */", f'    fputs("{c_string(t)}", stdout);', '    fputs("\\n--\\n", stdout);']
     lines += ["    return 0;", "}"]
     (tmp_path / "t.c").write_text("\n".join(lines) + "\n", encoding="utf-8")
     cc = find_compiler()
-    subprocess.run(cc + ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-trigraphs", "-o", "t", "t.c"],
-                   cwd=tmp_path, check=True, capture_output=True)
+    subprocess.run(
+        cc + ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-trigraphs", "-o", "t", "t.c"],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+    )
     printed = subprocess.run([str(tmp_path / "t")], capture_output=True, check=True).stdout
     chunks = printed.split(b"\n--\n")[:-1]
     assert len(chunks) == len(texts)
@@ -202,11 +230,21 @@ def pendulum(tmp_path_factory):
 
 
 @pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
-@pytest.mark.parametrize("value, error", [
-    (0.3, ValueError), (np.float64(0.3), ValueError), (np.array(0.3), ValueError),  # scalars: q has shape (..., 1)
-    (np.array([0.3 + 1j]), TypeError), ([0.3 + 0j], TypeError), (np.array([True]), TypeError),
-    (["0.3"], TypeError), (np.array([None]), TypeError), (np.zeros(2), ValueError), (np.zeros((3, 2)), ValueError),
-])
+@pytest.mark.parametrize(
+    "value, error",
+    [
+        (0.3, ValueError),
+        (np.float64(0.3), ValueError),
+        (np.array(0.3), ValueError),  # scalars: q has shape (..., 1)
+        (np.array([0.3 + 1j]), TypeError),
+        ([0.3 + 0j], TypeError),
+        (np.array([True]), TypeError),
+        (["0.3"], TypeError),
+        (np.array([None]), TypeError),
+        (np.zeros(2), ValueError),
+        (np.zeros((3, 2)), ValueError),
+    ],
+)
 def test_numpy_and_c_backends_reject_the_same_inputs(pendulum, value, error):
     pkg = pendulum
     for backend in (pkg, pkg.c_backend):
@@ -218,6 +256,10 @@ def test_numpy_and_c_backends_reject_the_same_inputs(pendulum, value, error):
 
 @pytest.mark.parametrize("states", ["0", "-3", "many"])
 def test_verify_needs_at_least_one_state(states):
-    r = subprocess.run([sys.executable, "-m", "modelgen", "verify", "specs/seed003_planar_arm.yaml", "--states", states],
-                       cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "modelgen", "verify", "specs/seed003_planar_arm.yaml", "--states", states],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "--states" in r.stderr and "Traceback" not in r.stderr

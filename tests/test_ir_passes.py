@@ -15,12 +15,33 @@ from modelgen.ir import Arg, Instr, Routine
 from modelgen.ir_passes import hoist_input_trig, remove_dead_stores
 from tests.chains import chain_yaml
 
-_F = {"add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b, "div": lambda a, b: a / b,
-      "neg": lambda a: -a, "sq": lambda a: a * a, "twice": lambda a: a + a, "inv": lambda a: 1 / a,
-      "pow": lambda a, b: a ** b, "assign": lambda a: a, "sin": math.sin, "cos": math.cos, "tan": math.tan,
-      "exp": math.exp, "log": math.log, "sqrt": math.sqrt, "atan2": math.atan2, "tanh": math.tanh,
-      "fabs": abs, "sign": lambda a: float(np.sign(a)), "fmin": min, "fmax": max, "asin": math.asin,
-      "acos": math.acos, "atan": math.atan}
+_F = {
+    "add": lambda a, b: a + b,
+    "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b,
+    "div": lambda a, b: a / b,
+    "neg": lambda a: -a,
+    "sq": lambda a: a * a,
+    "twice": lambda a: a + a,
+    "inv": lambda a: 1 / a,
+    "pow": lambda a, b: a**b,
+    "assign": lambda a: a,
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "exp": math.exp,
+    "log": math.log,
+    "sqrt": math.sqrt,
+    "atan2": math.atan2,
+    "tanh": math.tanh,
+    "fabs": abs,
+    "sign": lambda a: float(np.sign(a)),
+    "fmin": min,
+    "fmax": max,
+    "asin": math.asin,
+    "acos": math.acos,
+    "atan": math.atan,
+}
 
 
 def run(r: Routine, inputs: list[list[float]]) -> list[list[float]]:
@@ -47,6 +68,7 @@ def _derived(seed: int, n: int):
 
     from modelgen.derive import derive
     from modelgen.spec.load import load_spec
+
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "chain.yaml"
         path.write_text(chain_yaml(seed, n, name=f"chain{seed}"))
@@ -80,9 +102,14 @@ def test_hoisting_moves_trig_first_and_pairs_sin_with_cos(routines):
 
 def test_dead_stores_are_removed():
     a = Arg("x", (2,))
-    body = (Instr("input", 0, index=(0, 0)), Instr("input", 1, index=(0, 1)),  # x[1] overwritten unread
-            Instr("const", 1, value=2.0), Instr("mul", 2, (0, 1)), Instr("sin", 3, (0,)),  # w3 never read
-            Instr("output", 2, index=(0, 0)))
+    body = (
+        Instr("input", 0, index=(0, 0)),
+        Instr("input", 1, index=(0, 1)),  # x[1] overwritten unread
+        Instr("const", 1, value=2.0),
+        Instr("mul", 2, (0, 1)),
+        Instr("sin", 3, (0,)),  # w3 never read
+        Instr("output", 2, index=(0, 0)),
+    )
     r = Routine("f", (a,), (Arg("out", (1,)),), body, 4)
     kept = remove_dead_stores(r).body
     assert [i.op for i in kept] == ["input", "const", "mul", "output"]
@@ -93,8 +120,14 @@ def test_a_register_reused_after_its_sin_reads_the_new_value():
     """CasADi reuses registers: after w1 = sin(q0) is hoisted, a later write to w1 must not read
     the hoisted sine."""
     a = Arg("q", (1,))
-    body = (Instr("input", 0, index=(0, 0)), Instr("sin", 1, (0,)), Instr("output", 1, index=(0, 0)),
-            Instr("const", 1, value=0.5), Instr("add", 1, (1, 0)), Instr("output", 1, index=(0, 1)))
+    body = (
+        Instr("input", 0, index=(0, 0)),
+        Instr("sin", 1, (0,)),
+        Instr("output", 1, index=(0, 0)),
+        Instr("const", 1, value=0.5),
+        Instr("add", 1, (1, 0)),
+        Instr("output", 1, index=(0, 1)),
+    )
     r = Routine("f", (a,), (Arg("out", (2,)),), body, 2)
     h = hoist_input_trig(r)
     assert h.body[0].op == "input" and h.body[1].op == "sin"

@@ -8,10 +8,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import HealthCheck, given, settings
-
 from chains import random_chain_spec
 from conftest import ROOT, build_and_import
+from hypothesis import HealthCheck, given, settings
+
 from modelgen.crosscheck.pinocchio_model import frame_id, reference_model
 from modelgen.spec.load import load_spec
 
@@ -23,8 +23,10 @@ SHIPPED = ("seed000_finger", "seed001_elastic_finger", "seed003_planar_arm", "pa
 def models(tmp_path_factory):
     """{name: (package, spec)} of shipped specs built (without the gate) into a temporary folder."""
     out = tmp_path_factory.mktemp("gen")
-    return {n: (build_and_import(ROOT / "specs" / f"{n}.yaml", out), load_spec(ROOT / "specs" / f"{n}.yaml"))
-            for n in SHIPPED}
+    return {
+        n: (build_and_import(ROOT / "specs" / f"{n}.yaml", out), load_spec(ROOT / "specs" / f"{n}.yaml"))
+        for n in SHIPPED
+    }
 
 
 def coordinate_maps(pkg):
@@ -67,7 +69,7 @@ def check_against_pinocchio(pkg, spec, rng, n_states=3):
                 assert rel(getattr(pkg, f"jacobian_dot{s}")(x, xd, frame=f), dJ @ T) < 1e-9, (s, f)
                 assert rel(getattr(pkg, f"jacobian_dot_qd{s}")(x, xd, frame=f), acc) < 1e-9, (s, f)
             qp, vp = ref.q_pin(q), ref.v_pin(qd)
-            arm = 0.5 * np.sum(m.armature[ref.perm] * qd ** 2)
+            arm = 0.5 * np.sum(m.armature[ref.perm] * qd**2)
             assert rel(getattr(pkg, f"kinetic_energy{s}")(x, xd), pin.computeKineticEnergy(m, d, qp, vp) + arm) < 1e-9
             assert rel(getattr(pkg, f"potential_energy{s}")(x), pin.computePotentialEnergy(m, d, qp)) < 1e-9
             tau_q = rng.normal(size=pkg.NQ)  # a joint torque, mapped to the set's forces, so that aba applies
@@ -140,8 +142,10 @@ def rk4(f, y, dt, steps):
 
 
 @pytest.mark.parametrize("friction", [False, True])
-@pytest.mark.parametrize("name,suffix", [("seed003_planar_arm", ""), ("seed000_finger", "_drive"),
-                                         ("seed001_elastic_finger", ""), ("panda", "")])
+@pytest.mark.parametrize(
+    "name,suffix",
+    [("seed003_planar_arm", ""), ("seed000_finger", "_drive"), ("seed001_elastic_finger", ""), ("panda", "")],
+)
 def test_power_balance_along_trajectory(models, name, suffix, friction):
     """E = T + P changes by the work of τ − friction: ΔE = ∫ q̇ᵀ (τ − friction) dt (RK4, the work as
     an extra state), to 1e-7 of the work. The horizon is short enough that no rate changes sign (RK4
@@ -150,19 +154,20 @@ def test_power_balance_along_trajectory(models, name, suffix, friction):
     n = getattr(pkg, f"NQ{suffix.upper()}")
     fd = getattr(pkg, f"forward_dynamics{suffix}" if friction else f"forward_dynamics_nofriction{suffix}")
     fr = getattr(pkg, f"friction{suffix}") if friction else (lambda xd: 0 * xd)
-    energy = lambda x, xd: (getattr(pkg, f"kinetic_energy{suffix}")(x, xd) + getattr(pkg, f"potential_energy{suffix}")(x))
+    energy = lambda x, xd: getattr(pkg, f"kinetic_energy{suffix}")(x, xd) + getattr(pkg, f"potential_energy{suffix}")(x)
     tau = np.linspace(-0.5, 0.7, n) * (np.abs(pkg.G(np.full(pkg.NQ, 0.3))).max() + 1e-3)
     signs = set()
 
     def rhs(y):
-        x, xd = y[:n], y[n:2 * n]
+        x, xd = y[:n], y[n : 2 * n]
         signs.add(tuple(np.sign(xd)))
         return np.concatenate([xd, fd(x, xd, tau), [xd @ (tau - fr(xd))]])
+
     y0 = np.concatenate([np.linspace(0.2, -0.4, n), 3.0 * (-1.0) ** np.arange(n), [0.0]])
     # horizon: a tenth of the time the fastest-decelerating rate needs to reach zero
-    horizon = min(0.05, 0.1 * 3.0 / np.abs(fd(y0[:n], y0[n:2 * n], tau)).max())
+    horizon = min(0.05, 0.1 * 3.0 / np.abs(fd(y0[:n], y0[n : 2 * n], tau)).max())
     y1 = rk4(rhs, y0, horizon / 200, 200)
-    dE = energy(y1[:n], y1[n:2 * n]) - energy(y0[:n], y0[n:2 * n])
+    dE = energy(y1[:n], y1[n : 2 * n]) - energy(y0[:n], y0[n : 2 * n])
     assert len(signs) == 1 or not friction
     assert abs(dE - y1[-1]) < 1e-7 * abs(y1[-1]), (dE, y1[-1])
 
@@ -184,13 +189,13 @@ def test_elastic_state_derivative_matches_pinocchio(models):
         spring = K * (th - A @ q)
         qdd = pin.aba(m, d, ref.q_pin(q), ref.v_pin(qd), ref.v_pin(A.T @ spring - pkg.friction(qd)))[ref.perm]
         thdd = (tau_m - Bm * thd - (mf[:, 0] * thd + mf[:, 1] * np.sign(thd)) - spring) / Jm
-        assert np.allclose(out[:2 * n], np.concatenate([qd, thd]))
-        assert rel(out[2 * n:3 * n], qdd) < 1e-9 and rel(out[3 * n:], thdd) < 1e-9
+        assert np.allclose(out[: 2 * n], np.concatenate([qd, thd]))
+        assert rel(out[2 * n : 3 * n], qdd) < 1e-9 and rel(out[3 * n :], thdd) < 1e-9
         # without model friction, an external link torque enters like a joint torque
         tau_l = rng.normal(size=n)
         out = pkg.elastic_state_derivative_nofriction(np.concatenate([q, th, qd, thd]), tau_m, tau_l)
         qdd = pin.aba(m, d, ref.q_pin(q), ref.v_pin(qd), ref.v_pin(A.T @ spring + tau_l))[ref.perm]
-        assert rel(out[2 * n:3 * n], qdd) < 1e-9 and rel(out[3 * n:], (tau_m - Bm * thd - spring) / Jm) < 1e-9
+        assert rel(out[2 * n : 3 * n], qdd) < 1e-9 and rel(out[3 * n :], (tau_m - Bm * thd - spring) / Jm) < 1e-9
 
 
 def test_elastic_energy_is_conserved_without_input(models):
@@ -207,8 +212,10 @@ def test_elastic_energy_is_conserved_without_input(models):
 
     def rhs(y):
         s = y[:-1]
-        return np.concatenate([pkg.elastic_state_derivative_nofriction(s, np.zeros(n), np.zeros(n)),
-                               [-(Bm @ s[3 * n:] ** 2)]])
+        return np.concatenate(
+            [pkg.elastic_state_derivative_nofriction(s, np.zeros(n), np.zeros(n)), [-(Bm @ s[3 * n :] ** 2)]]
+        )
+
     y0 = np.concatenate([[0.3, -0.2, 0.5], [0.35, -0.1, 0.4], np.zeros(n), np.zeros(n), [0.0]])
     y1 = rk4(rhs, y0, 2e-5, 2000)
     dE = energy(y1[:-1]) - energy(y0[:-1])
@@ -218,7 +225,11 @@ def test_elastic_energy_is_conserved_without_input(models):
 def test_unknown_frame_lists_known_frames(models):
     pkg, _ = models["seed000_finger"]
     q, x = np.zeros(pkg.NQ), np.zeros(pkg.NQ_REDUCED)
-    for fn, args in ((pkg.fk, (q,)), (pkg.jacobian, (q,)), (pkg.jacobian_dot, (q, q)),
-                     (pkg.jacobian_dot_qd_reduced, (x, x))):
+    for fn, args in (
+        (pkg.fk, (q,)),
+        (pkg.jacobian, (q,)),
+        (pkg.jacobian_dot, (q, q)),
+        (pkg.jacobian_dot_qd_reduced, (x, x)),
+    ):
         with pytest.raises(ValueError, match=r"unknown frame 'nope'.*known frames: base, distal_link"):
             fn(*args, frame="nope")

@@ -25,10 +25,13 @@ def _imports(path: Path) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("folder, allowed", [
-    ("runtime", {"numpy", "scipy", "generated", "runtime"}),
-    ("generated", {"numpy", "generated"}),
-])
+@pytest.mark.parametrize(
+    "folder, allowed",
+    [
+        ("runtime", {"numpy", "scipy", "generated", "runtime"}),
+        ("generated", {"numpy", "generated"}),
+    ],
+)
 def test_dependency_direction(folder, allowed):
     bad = {}
     for path in sorted((ROOT / folder).rglob("*.py")):
@@ -49,12 +52,18 @@ def _full_imports(path: Path) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("folder, forbidden", [
-    ("modelgen", {"runtime", "experiments"}),   # the toolchain never depends on what sits above it
-])
+@pytest.mark.parametrize(
+    "folder, forbidden",
+    [
+        ("modelgen", {"runtime", "experiments"}),  # the toolchain never depends on what sits above it
+    ],
+)
 def test_toolchain_imports_no_upper_layer(folder, forbidden):
-    bad = {p.relative_to(ROOT).as_posix(): sorted(_imports(p) & forbidden)
-           for p in sorted((ROOT / folder).rglob("*.py")) if _imports(p) & forbidden}
+    bad = {
+        p.relative_to(ROOT).as_posix(): sorted(_imports(p) & forbidden)
+        for p in sorted((ROOT / folder).rglob("*.py"))
+        if _imports(p) & forbidden
+    }
     assert not bad, f"forbidden imports: {bad}"
 
 
@@ -118,7 +127,7 @@ def _modelgen_imports(path: Path, known: set[str]) -> set[str]:
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
-                up = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
                 base = ".".join(up + ([base] if base else []))
             if base.split(".")[0] != "modelgen":
                 continue
@@ -135,8 +144,11 @@ def test_modelgen_layers():
     bad = {}
     for path in paths:
         here = _floor(_module_name(path))
-        up = sorted(f"{m} ({MODELGEN_LAYERS[_floor(m)][0]})" for m in _modelgen_imports(path, known)
-                    if _floor(m) is not None and _floor(m) > here)
+        up = sorted(
+            f"{m} ({MODELGEN_LAYERS[_floor(m)][0]})"
+            for m in _modelgen_imports(path, known)
+            if _floor(m) is not None and _floor(m) > here
+        )
         if up:
             bad[f"{path.relative_to(ROOT).as_posix()} ({MODELGEN_LAYERS[here][0]})"] = up
     assert not bad, f"imports from a higher floor: {bad}"
@@ -147,6 +159,11 @@ def test_algorithms_never_see_the_spec():
     every other model module import nothing from modelgen.spec."""
     paths = sorted((ROOT / "modelgen").rglob("*.py"))
     known = {_module_name(p) for p in paths}
-    readers = {_module_name(p) for p in paths
-               if any(m == "modelgen.spec" or m.startswith("modelgen.spec.") for m in _modelgen_imports(p, known))}
-    assert not {m for m in readers if m.startswith(("modelgen.algorithms", "modelgen.model"))} - {"modelgen.model.resolve"}
+    readers = {
+        _module_name(p)
+        for p in paths
+        if any(m == "modelgen.spec" or m.startswith("modelgen.spec.") for m in _modelgen_imports(p, known))
+    }
+    assert not {m for m in readers if m.startswith(("modelgen.algorithms", "modelgen.model"))} - {
+        "modelgen.model.resolve"
+    }

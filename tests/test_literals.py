@@ -13,7 +13,9 @@ VALUES = [0.0, -0.0, 0.1, -1.5, 1e-300, 5e-324, 1.7976931348623157e308, math.inf
 @pytest.mark.parametrize("value", VALUES)
 def test_numpy_literal_round_trips(value):
     got = eval(printer("numpy").literal(value), {"_m": math})
-    assert (math.isnan(got) and math.isnan(value)) or (got == value and math.copysign(1, got) == math.copysign(1, value))
+    assert (math.isnan(got) and math.isnan(value)) or (
+        got == value and math.copysign(1, got) == math.copysign(1, value)
+    )
 
 
 def test_c_literal_names_non_finite():

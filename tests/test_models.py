@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from generated import seed000_finger, seed003_planar_arm as arm
+from generated import seed000_finger
+from generated import seed003_planar_arm as arm
 from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.spec.load import load_spec
 from modelgen.spec.urdf import example_robot_data_dir
@@ -17,8 +18,12 @@ from modelgen.spec.urdf import example_robot_data_dir
 def textbook_arm(q, qd, r1, r2, m1, m2, j1, j2, g=9.81):
     """Planar 2-link arm, point masses at the link ends, inertia j_i about each COM, gravity −y."""
     c2, s2 = np.cos(q[1]), np.sin(q[1])
-    M = np.array([[(m1 + m2) * r1**2 + m2 * r2**2 + 2 * m2 * r1 * r2 * c2 + j1 + j2, m2 * r2**2 + m2 * r1 * r2 * c2 + j2],
-                  [m2 * r2**2 + m2 * r1 * r2 * c2 + j2, m2 * r2**2 + j2]])
+    M = np.array(
+        [
+            [(m1 + m2) * r1**2 + m2 * r2**2 + 2 * m2 * r1 * r2 * c2 + j1 + j2, m2 * r2**2 + m2 * r1 * r2 * c2 + j2],
+            [m2 * r2**2 + m2 * r1 * r2 * c2 + j2, m2 * r2**2 + j2],
+        ]
+    )
     h = m2 * r1 * r2 * s2
     C = np.array([[-h * qd[1], -h * (qd[0] + qd[1])], [h * qd[0], 0.0]])
     G = g * np.array([(m1 + m2) * r1 * np.cos(q[0]) + m2 * r2 * np.cos(q[0] + q[1]), m2 * r2 * np.cos(q[0] + q[1])])
@@ -36,8 +41,10 @@ def test_planar_arm_equals_textbook(pset):
         np.testing.assert_allclose(arm.M(q, p), M, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(arm.C(q, qd, p), C, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(arm.G(q, p), G, rtol=1e-13, atol=1e-13)
-        tip = [values["r1"] * np.cos(q[0]) + values["r2"] * np.cos(q.sum()),
-               values["r1"] * np.sin(q[0]) + values["r2"] * np.sin(q.sum())]
+        tip = [
+            values["r1"] * np.cos(q[0]) + values["r2"] * np.cos(q.sum()),
+            values["r1"] * np.sin(q[0]) + values["r2"] * np.sin(q.sum()),
+        ]
         np.testing.assert_allclose(arm.fk(q, p)[:2, 3], tip, atol=1e-14)
 
 
@@ -87,6 +94,7 @@ def test_drive_space_is_the_chain_rule_of_the_joint_model():
 
 def _deepest_chain(urdf: Path) -> tuple[str, str, int]:
     import xml.etree.ElementTree as ET
+
     root = ET.parse(urdf).getroot()
     parent = {j.find("child").get("link"): (j.find("parent").get("link"), j.get("type")) for j in root.findall("joint")}
     links = [l.get("name") for l in root.findall("link")]
@@ -102,11 +110,19 @@ def _deepest_chain(urdf: Path) -> tuple[str, str, int]:
     return base, best[0], best[1]
 
 
-URDFS = ["ur_description/urdf/ur10_robot.urdf", "kinova_description/robots/kinova.urdf",
-         "double_pendulum_description/urdf/double_pendulum_continuous.urdf", "solo_description/robots/solo.urdf",
-         "z1_description/urdf/z1.urdf", "so_arm_description/urdf/so101.urdf", "xarm_description/urdf/xarm7.urdf",
-         "talos_data/robots/talos_reduced.urdf", "baxter_description/urdf/baxter.urdf",
-         "allegro_hand_description/urdf/allegro_right_hand.urdf", "panda_description/urdf/panda.urdf"]
+URDFS = [
+    "ur_description/urdf/ur10_robot.urdf",
+    "kinova_description/robots/kinova.urdf",
+    "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+    "solo_description/robots/solo.urdf",
+    "z1_description/urdf/z1.urdf",
+    "so_arm_description/urdf/so101.urdf",
+    "xarm_description/urdf/xarm7.urdf",
+    "talos_data/robots/talos_reduced.urdf",
+    "baxter_description/urdf/baxter.urdf",
+    "allegro_hand_description/urdf/allegro_right_hand.urdf",
+    "panda_description/urdf/panda.urdf",
+]
 
 
 @pytest.mark.parametrize("rel", URDFS)
@@ -123,8 +139,9 @@ def test_example_robot_data_chain(rel, build_spec):
 
 def test_urdf_chain_with_a_base_below_the_root(build_spec):
     """base ≠ URDF root: the model lives in the base link's frame (gravity rotated into it)."""
-    text = ("name: mid\nurdf: example-robot-data://panda_description/urdf/panda.urdf\n"
-            "base: panda_link3\ntip: panda_link7\n")
+    text = (
+        "name: mid\nurdf: example-robot-data://panda_description/urdf/panda.urdf\nbase: panda_link3\ntip: panda_link7\n"
+    )
     pkg, spec_path = build_spec(text)
     assert pkg.NQ == 4 and pkg.JOINT_NAMES[0] == "panda_joint4"
     errors = verify_package(pkg, load_spec(spec_path), n_states=3)

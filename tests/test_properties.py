@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from chains import random_chain_spec
 from hypothesis import HealthCheck, given, settings
 
-from chains import random_chain_spec
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.spec.load import load_spec

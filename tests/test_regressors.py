@@ -12,17 +12,24 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import HealthCheck, given, settings
-
 from chains import random_chain_spec
 from conftest import build_and_import
+from hypothesis import HealthCheck, given, settings
+
 from modelgen.algorithms.base_parameters import numerical_rank
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.errors import SpecError
 from modelgen.spec.load import load_spec
 
-SHIPPED = ["seed000_finger", "seed001_elastic_finger", "seed003_planar_arm", "seed004_tendon_finger", "panda", "ur5",
-           "finger_edu"]
+SHIPPED = [
+    "seed000_finger",
+    "seed001_elastic_finger",
+    "seed003_planar_arm",
+    "seed004_tendon_finger",
+    "panda",
+    "ur5",
+    "finger_edu",
+]
 SETTINGS = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 RTOL = 1e-10
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,8 +67,12 @@ def check_slotine_li(pkg, n_states=5, seed=0):
         assert Yd(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)).shape == (n, len(th))
         for _ in range(n_states):
             x, xd, xdr, xddr = rng.uniform(-np.pi, np.pi, (4, n))
-            expect = (getattr(pkg, f"M{s}")(x) @ xddr + getattr(pkg, f"C{s}")(x, xd) @ xdr + getattr(pkg, f"G{s}")(x)
-                      + _friction(pkg, s, T, xd, xdr))
+            expect = (
+                getattr(pkg, f"M{s}")(x) @ xddr
+                + getattr(pkg, f"C{s}")(x, xd) @ xdr
+                + getattr(pkg, f"G{s}")(x)
+                + _friction(pkg, s, T, xd, xdr)
+            )
             _close(Yd(x, xd, xdr, xddr) @ th, expect)
             _close(getattr(pkg, f"Yd_base{s}")(x, xd, xdr, xddr) @ getattr(pkg, f"theta_base{s}")(), expect)
             _close(getattr(pkg, f"Yg{s}")(x) @ getattr(pkg, f"theta_g{s}")(), getattr(pkg, f"G{s}")(x))
@@ -83,13 +94,13 @@ def check_pinocchio(pkg, spec, n_states=3, seed=1):
         tau = pin.rnea(m, d, qp, vp, ap)[ref.perm] + _friction(pkg, "", np.eye(n), qd, qd)
         _close(Y @ pkg.theta_d(), tau, 1e-9)
         Yp = np.reshape(pin.computeJointTorqueRegressor(m, d, qp, vp, ap), (m.nv, -1))[ref.perm]
-        for k, joint in enumerate(pkg.JOINT_NAMES):
+        for joint in pkg.JOINT_NAMES:
             body = spec.joints[[j.name for j in spec.joints].index(joint)].child
             cols = [i for i, nm in enumerate(names) if nm.startswith(body + ".")]
             if not cols:  # a link without inertia: Pinocchio's columns multiply zero parameters
                 continue
             jp = m.joints[m.getJointId(joint)].idx_v
-            _close(Y[:, cols], Yp[:, 10 * jp:10 * jp + 10], 1e-9)
+            _close(Y[:, cols], Yp[:, 10 * jp : 10 * jp + 10], 1e-9)
 
 
 def check_base_rank(pkg, n_states=200, seed=2):
@@ -143,15 +154,19 @@ def check_base_is_a_base(pkg, n_states=200, seed=2):
     s = np.linalg.svd(W[:, live] / np.linalg.norm(W[:, live], axis=0), compute_uv=False)
     s = s / s[0]
     rank = int(np.sum(s > 1e-9))
-    assert s[rank - 1] > 1e-4 and (rank == s.size or s[rank] < 1e-11), s[max(rank - 3, 0):rank + 3]
+    assert s[rank - 1] > 1e-4 and (rank == s.size or s[rank] < 1e-11), s[max(rank - 3, 0) : rank + 3]
     rel_b = np.linalg.norm(Wb, axis=0) / np.max(np.linalg.norm(W, axis=0))
     dead = [(pkg.THETA_BASE_NAMES[k], f"{rel_b[k]:.1e}") for k in np.flatnonzero(rel_b < GENUINE)]
     assert not dead, f"base columns that no motion excites: {dead}"  # (a)
     sb = np.linalg.svd(Wb / np.linalg.norm(Wb, axis=0), compute_uv=False)
     assert sb[-1] > 1e-4 * sb[0], sb[-3:] / sb[0]  # (b)
     assert Wb.shape[1] == rank, (Wb.shape[1], rank)  # (c)
-    expect = (np.einsum("kij,kj->ki", pkg.M(q), qddr) + np.einsum("kij,kj->ki", pkg.C(q, qd), qdr) + pkg.G(q)
-              + np.array([_friction(pkg, "", np.eye(n), a, b) for a, b in zip(qd, qdr)]))
+    expect = (
+        np.einsum("kij,kj->ki", pkg.M(q), qddr)
+        + np.einsum("kij,kj->ki", pkg.C(q, qd), qdr)
+        + pkg.G(q)
+        + np.array([_friction(pkg, "", np.eye(n), a, b) for a, b in zip(qd, qdr)])
+    )
     _close(Y @ pkg.theta_d(), expect, 1e-9)
     _close(Yb @ pkg.theta_base(), expect, 1e-9)  # (d)
 
@@ -169,6 +184,7 @@ def test_round_off_columns_are_zero():
     """A column of round-off is not rank (scaled to unit norm it would be noise of full rank) and
     gets K = 0; a small genuine column (1e-7 of the largest) is kept."""
     from modelgen.algorithms.base_parameters import base_parameters
+
     rng = np.random.default_rng(8)
     A = rng.normal(size=(60, 3))
     W = np.column_stack([A, 1e-17 * rng.normal(size=60), A[:, 0] + A[:, 1], 1e-7 * rng.normal(size=60)])
@@ -181,7 +197,9 @@ def test_round_off_columns_are_zero():
 def test_right_angles_are_snapped():
     """12-digit prints of π/2 and π are exact right angles in the kinematics; 1.5708 is kept."""
     import casadi as ca
+
     from modelgen.algorithms.spatial import rpy_rotation
+
     R = np.array(ca.DM(rpy_rotation([-1.57079632679, 0.0, 3.14159265359])))
     np.testing.assert_array_equal(R, [[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
     R = np.array(ca.DM(rpy_rotation([1.5708, 0.0, 0.0])))
@@ -213,6 +231,7 @@ def test_random_chain_regressors(build_spec, chain):
 
 def test_regressor_is_independent_of_inertial_parameters():
     from generated import seed003_planar_arm as arm
+
     p = arm.P0.copy()
     p[[arm.PARAM_NAMES.index(k) for k in ("m1", "m2", "j1", "j2")]] = [2.0, 0.5, 1.0, 3.0]
     x = np.random.default_rng(3).uniform(-1, 1, (4, 2))
@@ -223,7 +242,9 @@ def test_regressor_is_independent_of_inertial_parameters():
 def test_planar_arm_base_parameters_are_the_papers_groups():
     """Seed 003: (m1+m2) r1² + j1 (plus the parallel-axis terms), (m1+m2) r1, m2 r2, ..."""
     import json
+
     import generated.seed003_planar_arm as arm
+
     man = json.loads((Path(arm.__file__).parent / "manifest.json").read_text())
     expr = man["regressors"]["joint"]["expressions"]
     assert expr["q1_link.mcx"]["parameters"] == "m1*r1 + m2*r1"
@@ -236,6 +257,7 @@ def test_planar_arm_base_parameters_are_the_papers_groups():
 
 def test_kinematic_regressor_planar_arm():
     from generated import seed003_planar_arm as arm
+
     assert arm.THETA_K_NAMES == ("r1", "r2")
     rng = np.random.default_rng(5)
     for p in (arm.P0, arm.PARAMETER_SETS["table2_robot2"]):
@@ -249,7 +271,8 @@ def test_kinematic_regressor_planar_arm():
 ANGLE_SPEC = """name: bad_kin
 parameters: {r1: 0.3, a: 0.2}
 joints:
-  - {name: q1, type: revolute, axis: [0, 0, 1], inertial: {mass: 1.0, com: [0.1, 0, 0], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}}}
+  - {name: q1, type: revolute, axis: [0, 0, 1],
+     inertial: {mass: 1.0, com: [0.1, 0, 0], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}}}
   - {name: q2, type: revolute, axis: [0, 0, 1], origin: {xyz: [r1, 0, 0], rpy: [0, 0, a]},
      inertial: {mass: 1.0, com: [0.1, 0, 0], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}}}
 frames:
@@ -261,10 +284,14 @@ kinematic_parameters: [r1, a]
 def test_kinematic_parameter_angle_is_rejected(tmp_path):
     from modelgen.build import build
     from modelgen.derive import derive
+
     path = tmp_path / "bad.yaml"
     path.write_text(ANGLE_SPEC)
-    with pytest.raises(SpecError, match=r"kinematic_parameters\[1\]=a: frame 'tip': the frame velocity is not "
-                                        r"linear in this parameter"):
+    with pytest.raises(
+        SpecError,
+        match=r"kinematic_parameters\[1\]=a: frame 'tip': the frame velocity is not "
+        r"linear in this parameter",
+    ):
         derive(load_spec(path))
     res = build([path], tmp_path / "out", verify=False, log=lambda m: None)
     assert "kinematic_parameters[1]=a" in res.failed["bad_kin"]
@@ -277,16 +304,17 @@ def test_gravity_least_squares_recovers_masses():
     """Seed 001: G(q) = Yg θ^g; with the COMs known (the paper's H(θ)(M ×) g), θ^g = B m and the
     masses follow from noisy G samples. m1 (COM on both base axes) has no gravity torque."""
     from generated import seed001_elastic_finger as ef
+
     names, th = ef.THETA_G_NAMES, ef.theta_g()
     links = sorted({nm.split(".")[0] for nm in names}, key=lambda l: names.index(l + ".m"))
     B = np.zeros((len(names), len(links)))
     for k, link in enumerate(links):
         i = names.index(link + ".m")
-        B[i:i + 4, k] = th[i:i + 4] / th[i]  # [1, c_x, c_y, c_z]
+        B[i : i + 4, k] = th[i : i + 4] / th[i]  # [1, c_x, c_y, c_z]
     rng = np.random.default_rng(6)
     Q = rng.uniform(-1.5, 1.5, (60, ef.NQ))
     G = ef.G(Q)
-    G_noisy = G + rng.normal(scale=1e-3 * np.sqrt(np.mean(G ** 2)), size=G.shape)
+    G_noisy = G + rng.normal(scale=1e-3 * np.sqrt(np.mean(G**2)), size=G.shape)
     A = np.concatenate(ef.Yg(Q) @ B)
     assert np.allclose(A[:, 0], 0.0)
     m_hat, *_ = np.linalg.lstsq(A[:, 1:], G_noisy.reshape(-1), rcond=None)

@@ -11,8 +11,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import sympy as sp
-
 from conftest import ROOT
+
 from modelgen.cli import main
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.spec.load import load_spec
@@ -50,16 +50,23 @@ def textbook_arm():
     C = sp.zeros(2, 2)
     for i in range(2):
         for j in range(2):
-            C[i, j] = sum((sp.diff(M[i, j], q[k]) + sp.diff(M[i, k], q[j]) - sp.diff(M[j, k], q[i])) * qd[k] / 2
-                          for k in range(2))
+            C[i, j] = sum(
+                (sp.diff(M[i, j], q[k]) + sp.diff(M[i, k], q[j]) - sp.diff(M[j, k], q[i])) * qd[k] / 2 for k in range(2)
+            )
     G = sp.Matrix([sp.diff(P, x) for x in q])
     names = {str(s): s for s in (q1, q2, qd1, qd2, r1, r2, m1, m2, j1, j2)}
     # the familiar closed form, h = −m2 r1 r2 sin q2
-    closed = {"M[0, 0]": (m1 + m2) * r1**2 + m2 * r2**2 + 2 * m2 * r1 * r2 * sp.cos(q2) + j1 + j2,
-              "M[0, 1]": m2 * r2**2 + m2 * r1 * r2 * sp.cos(q2) + j2, "M[1, 1]": m2 * r2**2 + j2,
-              "C[0, 0]": -m2 * r1 * r2 * sp.sin(q2) * qd2, "C[0, 1]": -m2 * r1 * r2 * sp.sin(q2) * (qd1 + qd2),
-              "C[1, 0]": m2 * r1 * r2 * sp.sin(q2) * qd1, "C[1, 1]": sp.S(0),
-              "G[0]": g * ((m1 + m2) * r1 * sp.cos(q1) + m2 * r2 * sp.cos(q1 + q2)), "G[1]": g * m2 * r2 * sp.cos(q1 + q2)}
+    closed = {
+        "M[0, 0]": (m1 + m2) * r1**2 + m2 * r2**2 + 2 * m2 * r1 * r2 * sp.cos(q2) + j1 + j2,
+        "M[0, 1]": m2 * r2**2 + m2 * r1 * r2 * sp.cos(q2) + j2,
+        "M[1, 1]": m2 * r2**2 + j2,
+        "C[0, 0]": -m2 * r1 * r2 * sp.sin(q2) * qd2,
+        "C[0, 1]": -m2 * r1 * r2 * sp.sin(q2) * (qd1 + qd2),
+        "C[1, 0]": m2 * r1 * r2 * sp.sin(q2) * qd1,
+        "C[1, 1]": sp.S(0),
+        "G[0]": g * ((m1 + m2) * r1 * sp.cos(q1) + m2 * r2 * sp.cos(q1 + q2)),
+        "G[1]": g * m2 * r2 * sp.cos(q1 + q2),
+    }
     return M, C, G, closed, names
 
 
@@ -125,6 +132,7 @@ def test_base_parameters_from_regressor_manifest(capsys, tmp_path):
     """The regressors family's manifest entry, as a table; the planar arm's grouped Izz of link 1
     is the textbook j1 + (m1 + m2) r1²: compare that entry symbolically."""
     from modelgen.build import build
+
     build([ARM], tmp_path, verify=False, log=lambda m: None, compile_c=False)
     text = run_show(capsys, ARM, "--generated", tmp_path)
     row = re.search(r"^\| `q1_link.Izz` \| `([^`]+)` \|", text, re.M)
@@ -147,17 +155,26 @@ def test_symbolic_interpreter_evaluates_like_casadi():
 
     from modelgen.ir import Arg, lower
     from modelgen.symbolic import routine_to_sympy, sympy_number
+
     x = ca.SX.sym("x", 3)
-    e = ca.vertcat(ca.sin(x[0]) * ca.cos(x[1]) - x[2] ** 2 / (1.5 + x[0] ** 2), ca.sqrt(2 + ca.tanh(x[1])) * 9.81,
-                   ca.sign(x[2]) * 0.1 + ca.atan2(x[0], 2.0) - 1 / (3 + x[1] * x[1]) + ca.exp(-x[2]))
+    e = ca.vertcat(
+        ca.sin(x[0]) * ca.cos(x[1]) - x[2] ** 2 / (1.5 + x[0] ** 2),
+        ca.sqrt(2 + ca.tanh(x[1])) * 9.81,
+        ca.sign(x[2]) * 0.1 + ca.atan2(x[0], 2.0) - 1 / (3 + x[1] * x[1]) + ca.exp(-x[2]),
+    )
     r = lower("e", [(Arg("x", (3,)), x)], [(Arg("out", (3,)), e)])
     xs = sp.symbols("a b c", real=True)
     for rule in ({}, {"max_den": 100, "digits": 12}):
-        mats, _ = routine_to_sympy(r, [list(xs)], constant=(lambda v: sympy_number(v, **rule)) if rule else None)
+        mats, _ = routine_to_sympy(
+            r, [list(xs)], constant=(lambda v, rule=rule: sympy_number(v, **rule)) if rule else None
+        )
         f = sp.lambdify(xs, mats[0], "numpy")
         for point in np.random.default_rng(3).uniform(-2, 2, (5, 3)):
-            np.testing.assert_allclose(np.asarray(f(*point), dtype=float).ravel(),
-                                       np.asarray(ca.Function("f", [x], [e])(point)).ravel(), rtol=1e-11)
+            np.testing.assert_allclose(
+                np.asarray(f(*point), dtype=float).ravel(),
+                np.asarray(ca.Function("f", [x], [e])(point)).ravel(),
+                rtol=1e-11,
+            )
 
 
 def test_rational_rules():
@@ -166,6 +183,7 @@ def test_rational_rules():
     from fractions import Fraction
 
     from modelgen.symbolic import rational
+
     rng = np.random.default_rng(5)
     for _ in range(200):
         f = Fraction(int(rng.integers(-500, 500)), int(rng.integers(1, 101)))

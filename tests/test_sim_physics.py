@@ -3,8 +3,8 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from conftest import ROOT, params
+
 from generated import panda, seed000_finger, seed004_tendon_finger
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.spec.load import load_spec
@@ -73,6 +73,7 @@ def test_generated_energies_equal_pinocchio_along_a_run(model):
     qd0 = np.linspace(-0.5, 0.6, model.NQ)
     log = Simulator(RigidPlant(model, friction=None, q0=q0, qd0=qd0), dt=1e-3, control_period=0.1).run(2.0)
     K, P = model.kinetic_energy(log.x, log.v), model.potential_energy(log.x)
+
     def kinetic_pin(q, v):
         M = pin.crba(m, d, ref.q_pin(q))
         M = np.triu(M) + np.triu(M, 1).T
@@ -90,8 +91,9 @@ def test_generated_energies_equal_pinocchio_along_a_run(model):
 def _tendon_rigid(load, static):
     p = params(seed004_tendon_finger, g=0.0)
     fric = np.array([[0.0, 0.015, static], [1e-4, 2e-3, 3e-3], [1e-4, 2e-3, 3e-3]])
-    return RigidPlant(seed004_tendon_finger, space="reduced", p=p, tau_ext=[load, 0, 0],
-                      friction={"maps": np.eye(3), "params": fric})
+    return RigidPlant(
+        seed004_tendon_finger, space="reduced", p=p, tau_ext=[load, 0, 0], friction={"maps": np.eye(3), "params": fric}
+    )
 
 
 def test_static_friction_holds_below_and_breaks_away_above():

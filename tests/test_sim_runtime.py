@@ -9,15 +9,14 @@ import pytest
 
 from generated import seed000_finger
 from generated.seed000_finger._c_support import CompilerNotFound
-from runtime.sim import (Encoder, ForceSensor, Log, RigidPlant, Sensors, SimulationDiverged,
-                         Simulator, VelocityEstimator)
+from runtime.sim import Encoder, ForceSensor, Log, RigidPlant, Sensors, SimulationDiverged, Simulator, VelocityEstimator
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_readme_simulation_example_runs(capsys):
     text = (ROOT / "README.md").read_text()
-    section = text[text.index("## Simulation"):]
+    section = text[text.index("## Simulation") :]
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     exec(compile(code, "README.md:Simulation", "exec"), {})
     out = capsys.readouterr().out
@@ -40,10 +39,18 @@ class _PD:
 
 
 def _noisy_sim(seed):
-    sensors = Sensors(encoder=Encoder(resolution=np.deg2rad(0.2), noise_std=1e-3),
-                      velocity=VelocityEstimator(cutoff=50.0))
-    return Simulator(RigidPlant(seed000_finger, space="drive"), _PD(), dt=5e-4, control_period=1e-3,
-                     sensors=sensors, seed=seed, delay_steps=1)
+    sensors = Sensors(
+        encoder=Encoder(resolution=np.deg2rad(0.2), noise_std=1e-3), velocity=VelocityEstimator(cutoff=50.0)
+    )
+    return Simulator(
+        RigidPlant(seed000_finger, space="drive"),
+        _PD(),
+        dt=5e-4,
+        control_period=1e-3,
+        sensors=sensors,
+        seed=seed,
+        delay_steps=1,
+    )
 
 
 def test_same_seed_same_log_and_npz_roundtrip(tmp_path):
@@ -55,8 +62,7 @@ def test_same_seed_same_log_and_npz_roundtrip(tmp_path):
 
 
 def test_delay_and_hold():
-    sim = Simulator(RigidPlant(seed000_finger, space="drive"), _PD(), dt=2.5e-4, control_period=1e-3,
-                    delay_steps=1)
+    sim = Simulator(RigidPlant(seed000_finger, space="drive"), _PD(), dt=2.5e-4, control_period=1e-3, delay_steps=1)
     log = sim.run(0.05)
     np.testing.assert_array_equal(log.u[1:], log.cmd[:-1])  # applied one period later
     np.testing.assert_array_equal(log.u[0], 0.0)
@@ -107,8 +113,10 @@ def test_backend_auto_falls_back_to_numpy_without_a_compiler():
 
 def test_backends_give_the_same_run():
     """C and NumPy kernels: the same trajectory (the kernels agree to rounding; here bitwise)."""
-    logs = [Simulator(RigidPlant(seed000_finger, space="drive", backend=b), _PD(), dt=5e-4,
-                      control_period=1e-3).run(0.3) for b in ("numpy", "c")]
+    logs = [
+        Simulator(RigidPlant(seed000_finger, space="drive", backend=b), _PD(), dt=5e-4, control_period=1e-3).run(0.3)
+        for b in ("numpy", "c")
+    ]
     np.testing.assert_allclose(logs[0].x, logs[1].x, rtol=0, atol=1e-12)
     assert np.ptp(logs[0].x[:, 0]) > 1e-3
 
@@ -121,23 +129,33 @@ def test_multi_simulator_steps_each_plant_as_the_simulator_does():
     from runtime.sim.simulator import zero_reference
 
     def sensors():
-        return Sensors(encoder=Encoder(resolution=np.deg2rad(0.2), noise_std=1e-3),
-                       velocity=VelocityEstimator(cutoff=50.0))
+        return Sensors(
+            encoder=Encoder(resolution=np.deg2rad(0.2), noise_std=1e-3), velocity=VelocityEstimator(cutoff=50.0)
+        )
 
     def plant(q0):
         return RigidPlant(seed000_finger, space="drive", q0=q0)
 
     q0s = ([0.0, 0.1, 0.0], [0.05, -0.1, 0.2])
-    single = [Simulator(plant(q0), _PD(), dt=5e-4, control_period=1e-3, sensors=sensors(), seed=i).run(0.2)
-              for i, q0 in enumerate(q0s)]
+    single = [
+        Simulator(plant(q0), _PD(), dt=5e-4, control_period=1e-3, sensors=sensors(), seed=i).run(0.2)
+        for i, q0 in enumerate(q0s)
+    ]
     steps, instants = [], []
 
     def coupling(t, plants, xs, vs):
         steps.append((t, [x.copy() for x in xs]))
 
-    multi = MultiSimulator([plant(q0) for q0 in q0s], [_PD(), _PD()], references=[zero_reference((3,))] * 2,
-                           dt=5e-4, control_period=1e-3, sensors=[sensors(), sensors()], coupling=coupling,
-                           monitor=lambda t, outs: instants.append((t, [o["q"].copy() for o in outs])))
+    multi = MultiSimulator(
+        [plant(q0) for q0 in q0s],
+        [_PD(), _PD()],
+        references=[zero_reference((3,))] * 2,
+        dt=5e-4,
+        control_period=1e-3,
+        sensors=[sensors(), sensors()],
+        coupling=coupling,
+        monitor=lambda t, outs: instants.append((t, [o["q"].copy() for o in outs])),
+    )
     logs = multi.run(0.2)
     for a, b in zip(single, logs):
         for key in ("t", "x", "v", "y_q", "y_qd", "u"):

@@ -10,8 +10,8 @@ sample is logged).
 
 import numpy as np
 import pytest
-
 from conftest import params
+
 from generated import seed004_tendon_finger as tf
 from runtime.sim import JointPositionLoop, Simulator, TendonPlant
 
@@ -96,6 +96,7 @@ def _closed_loop_radius(loop, actuator_damping, T=1e-3, q0=(0.0, 0.5, 0.5)):
     loop's backward-difference velocity and integrators as extra states. Independent of the
     simulator's integrators."""
     from scipy.linalg import expm
+
     p, n = _p(), 3
     M = np.asarray(tf.M_reduced(np.asarray(q0), p))
     k = tf.tendon_params(p)[:, 2]
@@ -107,11 +108,11 @@ def _closed_loop_radius(loop, actuator_damping, T=1e-3, q0=(0.0, 0.5, 0.5)):
     A = np.block([[np.zeros((2 * n, 2 * n)), np.eye(2 * n)], [-Mi @ K, -Mi @ D]])
     B = np.vstack([np.zeros((2 * n, n)), Mi[:, n:]])
     E = expm(np.block([[A, B], [np.zeros((n, 5 * n))]]) * T)
-    Ad, Bd = E[:4 * n, :4 * n], E[:4 * n, 4 * n:]
+    Ad, Bd = E[: 4 * n, : 4 * n], E[: 4 * n, 4 * n :]
     g = {key: loop.get(key, 0.0) for key in ("K_p_pos", "K_i_pos", "K_p_vel", "K_i_vel", "K_d_vel")}
-    sel = lambda i: np.eye(8 * n)[i * n:(i + 1) * n] if i else np.eye(8 * n)[:n]  # noqa: E731
-    q, xp = sel(0), np.eye(8 * n)[:4 * n]
-    qprev, iq, iw, ewp = (np.eye(8 * n)[(4 + j) * n:(5 + j) * n] for j in range(4))
+    sel = lambda i: np.eye(8 * n)[i * n : (i + 1) * n] if i else np.eye(8 * n)[:n]
+    q, xp = sel(0), np.eye(8 * n)[: 4 * n]
+    qprev, iq, iw, ewp = (np.eye(8 * n)[(4 + j) * n : (5 + j) * n] for j in range(4))
     eq = -q
     ew = g["K_p_pos"] * eq + g["K_i_pos"] * iq - (q - qprev) / T
     tau = g["K_p_vel"] * ew + g["K_i_vel"] * iw + g["K_d_vel"] * (ew - ewp) / T
@@ -124,6 +125,7 @@ def test_experiment_inner_loop_linearly_stable_with_gain_margin():
     """The max-torque-force inner loop is stable with a 6 dB margin on the velocity gains; the
     earlier gains (K_p_vel 0.02, b_a 1e-3) are not (they oscillated by ±1 rad under RK4)."""
     from experiments.max_torque_force import LOOP, PLANT
+
     ba = PLANT.get("actuator_damping", 1e-3)
     assert _closed_loop_radius(LOOP, ba) < 0.999
     double = {**LOOP, "K_p_vel": 2 * LOOP["K_p_vel"], "K_i_vel": 2 * LOOP.get("K_i_vel", 0.0)}
@@ -143,6 +145,7 @@ def test_default_and_test_loops_are_linearly_stable():
 
 def _free_step(integrator, dt, duration=1.2):
     from experiments.max_torque_force import LOOP, PLANT, Q0
+
     plant = TendonPlant(tf, p=_p(), inner_loop=JointPositionLoop(3, **LOOP), q0=Q0, **PLANT)
     u = np.r_[Q0 + 0.1, [0.3] * 3]  # 0.1 rad on every joint at the experiment's τ_max ceiling
     log = Simulator(plant, _Command(lambda t: u), dt=dt, control_period=1e-3, integrator=integrator).run(duration)
@@ -155,6 +158,7 @@ def test_experiment_inner_loop_step_converged():
     (no motion over the last 0.3 s), inside the dead band plus half a sensor count, overshoot
     < 30 %, and the two agree to the band's width."""
     from experiments.max_torque_force import DT, INTEGRATOR, LOOP
+
     band = LOOP["dz_pos"] + RES / 2 + 1e-9
     ends = []
     for integ, dt in ((INTEGRATOR, DT), ("rk4", 1e-4)):

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-
 from conftest import params
-from generated import seed001_elastic_finger as ef, seed004_tendon_finger as tf
+
+from generated import seed001_elastic_finger as ef
+from generated import seed004_tendon_finger as tf
 from runtime.sim.contact import Contact
 from runtime.sim.plants import RigidPlant
 from runtime.sim.simulator import Simulator
@@ -55,8 +56,7 @@ def test_elastic_two_mass_rings_at_linearized_frequency():
     w2, V = np.linalg.eig(np.linalg.solve(Mass, Stiff))
     i = int(np.argmax(w2.real))
     mode = 1e-4 * V[:, i].real / np.max(np.abs(V[:, i].real))
-    plant = ElasticPlant(ef, p=_p_no_damping(), friction=None, gravity=False,
-                         q0=mode[:n], theta0=mode[n:])
+    plant = ElasticPlant(ef, p=_p_no_damping(), friction=None, gravity=False, q0=mode[:n], theta0=mode[n:])
     log = Simulator(plant, dt=2e-5, control_period=2e-5).run(0.1)
     j = int(np.argmax(np.abs(mode)))
     w = _frequency(log.t, log.x[:, j])  # positions [q, θ]
@@ -105,8 +105,7 @@ def test_stiff_contact_settles(integrator, dt):
     contact = Contact(point=tip, normal=-normal, stiffness=27e3, damping=5.0, mu=0.8)
     F_push = np.array([1.5, 0.0, 0.0])  # finger pushes the object with 1.5 N along +x
     J = tf.jacobian_reduced(q0, p)[:3]
-    plant = RigidPlant(tf, space="reduced", p=p, friction=None, contact=contact, q0=q0,
-                       tau_ext=J.T @ F_push)
+    plant = RigidPlant(tf, space="reduced", p=p, friction=None, contact=contact, q0=q0, tau_ext=J.T @ F_push)
     log = Simulator(plant, dt=dt, control_period=1e-3, integrator=integrator).run(0.3)
     F = log.signals["y.force"]
     assert np.all(np.isfinite(F))
@@ -147,6 +146,7 @@ def test_elastic_plant_is_the_generated_law(backend, gravity):
     friction (its force entering as tau_link and τ_m), and with a contact force; and the
     semi-implicit right-hand side diag(M, J_m) v̇ agrees too."""
     from runtime.sim.backend import select_backend
+
     try:
         select_backend(ef, backend)
     except Exception as exc:  # no C compiler on this machine

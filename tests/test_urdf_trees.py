@@ -93,8 +93,12 @@ def test_hand_limits_are_the_urdf_limits(hand):
         assert not got.flags.writeable
     model = pin.buildModelFromUrdf(str(example_robot_data_dir() / ALLEGRO))  # Pinocchio's reading agrees
     idx = [model.joints[model.getJointId(name)].idx_q for name in pkg.JOINT_NAMES]
-    for ours, theirs in ((pkg.Q_MIN, model.lowerPositionLimit), (pkg.Q_MAX, model.upperPositionLimit),
-                         (pkg.QD_MAX, model.velocityLimit), (pkg.TAU_MAX, model.effortLimit)):
+    for ours, theirs in (
+        (pkg.Q_MIN, model.lowerPositionLimit),
+        (pkg.Q_MAX, model.upperPositionLimit),
+        (pkg.QD_MAX, model.velocityLimit),
+        (pkg.TAU_MAX, model.effortLimit),
+    ):
         np.testing.assert_array_equal(ours, np.asarray(theirs)[idx])
     man = json.loads((folder / "gen" / "allegro" / "manifest.json").read_text())
     assert man["limits"]["joint"]["names"] == list(pkg.JOINT_NAMES)
@@ -131,14 +135,19 @@ TREE = """\
     <origin xyz="0 0 0.1" rpy="0 0.3 0"/><axis xyz="0 1 0"/><limit effort="1" velocity="2" upper="2"/></joint>
 </robot>
 """
-LINK = ('<link name="{0}"><inertial><origin xyz="0.01 0 0.05"/><mass value="{1}"/>'
-        '<inertia ixx="0.002" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+LINK = (
+    '<link name="{0}"><inertial><origin xyz="0.01 0 0.05"/><mass value="{1}"/>'
+    '<inertia ixx="0.002" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+)
 
 
 def _tree_urdf() -> str:
-    return TREE.format(links="\n  ".join(LINK.format(n, m) for n, m in
-                                         (("la1", 0.5), ("la2", 0.4), ("sensor", 0.1), ("lb1", 0.6), ("lb2", 0.3),
-                                          ("lb3", 0.2))))
+    return TREE.format(
+        links="\n  ".join(
+            LINK.format(n, m)
+            for n, m in (("la1", 0.5), ("la2", 0.4), ("sensor", 0.1), ("lb1", 0.6), ("lb2", 0.3), ("lb3", 0.2))
+        )
+    )
 
 
 def test_whole_small_tree_builds_passes_the_gate_and_reads_limits(tmp_path):
@@ -159,14 +168,22 @@ def test_whole_small_tree_builds_passes_the_gate_and_reads_limits(tmp_path):
     assert man["limits"]["joint"]["q_min"] == [-1.0, None, None, -0.02, None]
 
 
-@pytest.mark.parametrize("yaml, key, line, fragments", [
-    ("tip: la2\ntips: [lb3]\n", "tips", 4, ["either 'tip'", "not both"]),
-    ("tips: [lb3, la2, lb3]\n", "tips[2]", 3, ["listed twice"]),
-    ("tips: []\n", "tips", 3, ["non-empty list"]),
-    ("tips:\n  - lb3\n  - la9\n", "tips[1]", 5, ["no link 'la9'", "did you mean"]),
-    ("base: la1\ntips: [la2, lb3]\n", "tips[1]", 4, ["not below base 'la1'"]),
-    ("tip: lb3\nframes:\n  - {name: tip, parent: la2}\n", "frames[0].name", 5, ["the frame 'tip' is the tip link 'lb3'"]),
-])
+@pytest.mark.parametrize(
+    "yaml, key, line, fragments",
+    [
+        ("tip: la2\ntips: [lb3]\n", "tips", 4, ["either 'tip'", "not both"]),
+        ("tips: [lb3, la2, lb3]\n", "tips[2]", 3, ["listed twice"]),
+        ("tips: []\n", "tips", 3, ["non-empty list"]),
+        ("tips:\n  - lb3\n  - la9\n", "tips[1]", 5, ["no link 'la9'", "did you mean"]),
+        ("base: la1\ntips: [la2, lb3]\n", "tips[1]", 4, ["not below base 'la1'"]),
+        (
+            "tip: lb3\nframes:\n  - {name: tip, parent: la2}\n",
+            "frames[0].name",
+            5,
+            ["the frame 'tip' is the tip link 'lb3'"],
+        ),
+    ],
+)
 def test_tips_errors(tmp_path, yaml, key, line, fragments):
     (tmp_path / "tree.urdf").write_text(_tree_urdf())
     (tmp_path / "tree.yaml").write_text("name: tree\nurdf: tree.urdf\n" + yaml)
@@ -187,12 +204,15 @@ def test_a_link_named_tip_must_be_the_first_tip(tmp_path):
     assert spec.urdf_tip == "tip" and not any(f.name == "tip" for f in spec.frames)
 
 
-@pytest.mark.parametrize("old, new, where, fragment", [
-    ('lower="-1" upper="1.5"', 'lower="1.6" upper="1.5"', "joint[name=a1].limit@lower", "above the upper"),
-    ('effort="30"', 'effort="-30"', "joint[name=b2].limit@effort", ">= 0"),
-    ('velocity="0.5"', 'velocity="-1e-3"', "joint[name=b2].limit@velocity", ">= 0"),
-    ('upper="2"/>', 'upper="2e"/>', "joint[name=b3].limit@upper", "not a finite"),
-])
+@pytest.mark.parametrize(
+    "old, new, where, fragment",
+    [
+        ('lower="-1" upper="1.5"', 'lower="1.6" upper="1.5"', "joint[name=a1].limit@lower", "above the upper"),
+        ('effort="30"', 'effort="-30"', "joint[name=b2].limit@effort", ">= 0"),
+        ('velocity="0.5"', 'velocity="-1e-3"', "joint[name=b2].limit@velocity", ">= 0"),
+        ('upper="2"/>', 'upper="2e"/>', "joint[name=b3].limit@upper", "not a finite"),
+    ],
+)
 def test_urdf_limit_errors_name_the_urdf_line(tmp_path, old, new, where, fragment):
     text = _tree_urdf()
     assert old in text
@@ -272,21 +292,29 @@ def test_hand_written_limits_round_trip(limited):
     np.testing.assert_array_equal(pkg.QD_MAX_DRIVE, [inf, 9.0])
     np.testing.assert_array_equal(pkg.Q_MIN_DRIVE, [-inf, -inf])
     man = json.loads((folder / "gen" / "limited" / "manifest.json").read_text())
-    assert man["limits"]["drive"] == {"names": ["ma", "mb"], "q_min": [None, None], "q_max": [None, None],
-                                      "qd_max": [None, 9.0], "tau_max": [5.0, 6.0]}
+    assert man["limits"]["drive"] == {
+        "names": ["ma", "mb"],
+        "q_min": [None, None],
+        "q_max": [None, None],
+        "qd_max": [None, 9.0],
+        "tau_max": [5.0, 6.0],
+    }
     assert man["limits"]["joint"]["tau_max"] == [12.5, 4.0, None]
 
 
-@pytest.mark.parametrize("old, new, key, fragment", [
-    ('upper: 2.0, velocity: 3', 'upper: -2.0, velocity: 3', "joints[0].limits.lower", "must be below upper"),
-    ('lower: -0.5, upper: 0.9', 'lower: 0.9, upper: 0.9', "joints[2].limits.lower", "must be below upper"),
-    ("velocity: 2}", "velocity: 0}", "joints[2].limits.velocity", "must be > 0"),
-    ("effort: 4}", "effort: -4}", "joints[1].limits.effort", "must be > 0"),
-    ('upper: 1.0, effort: 4', 'upper: "l1", effort: 4', "joints[1].limits.upper", "without parameters"),
-    ('upper: 1.0, effort: 4', 'upper: 1.0, efort: 4', "joints[1].limits.efort", "did you mean 'effort'"),
-    ('upper: 1.0, effort: 4', 'upper: .inf, effort: 4', "joints[1].limits.upper", "finite"),
-    ("[{effort: 5.0}, ", "[", "actuation.limits", "one per motor"),
-])
+@pytest.mark.parametrize(
+    "old, new, key, fragment",
+    [
+        ("upper: 2.0, velocity: 3", "upper: -2.0, velocity: 3", "joints[0].limits.lower", "must be below upper"),
+        ("lower: -0.5, upper: 0.9", "lower: 0.9, upper: 0.9", "joints[2].limits.lower", "must be below upper"),
+        ("velocity: 2}", "velocity: 0}", "joints[2].limits.velocity", "must be > 0"),
+        ("effort: 4}", "effort: -4}", "joints[1].limits.effort", "must be > 0"),
+        ("upper: 1.0, effort: 4", 'upper: "l1", effort: 4', "joints[1].limits.upper", "without parameters"),
+        ("upper: 1.0, effort: 4", "upper: 1.0, efort: 4", "joints[1].limits.efort", "did you mean 'effort'"),
+        ("upper: 1.0, effort: 4", "upper: .inf, effort: 4", "joints[1].limits.upper", "finite"),
+        ("[{effort: 5.0}, ", "[", "actuation.limits", "one per motor"),
+    ],
+)
 def test_hand_written_limit_errors(tmp_path, old, new, key, fragment):
     assert old in HAND_WRITTEN
     text = HAND_WRITTEN.replace(old, new, 1)
@@ -298,7 +326,9 @@ def test_hand_written_limit_errors(tmp_path, old, new, key, fragment):
 
 
 def test_fixed_joint_has_no_limits(tmp_path):
-    text = HAND_WRITTEN.replace("  - name: j3\n    type: revolute\n    axis: [0, 1, 0]\n", "  - name: j3\n    type: fixed\n")
+    text = HAND_WRITTEN.replace(
+        "  - name: j3\n    type: revolute\n    axis: [0, 1, 0]\n", "  - name: j3\n    type: fixed\n"
+    )
     text = text.split("couplings:")[0]
     (tmp_path / "s.yaml").write_text(text)
     with pytest.raises(SpecError, match="a fixed joint has no limits"):
@@ -316,7 +346,8 @@ MIMIC = """\
   <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/>
     <origin xyz="0.02 0 0.3"/><axis xyz="0 1 0"/><mimic joint="{m3}" multiplier="{k3}" offset="0.4"/></joint>
   <joint name="j4" type="prismatic"><parent link="l3"/><child link="l4"/>
-    <origin xyz="0 0 0.2" rpy="0 0 0.3"/><axis xyz="1 0 0"/>{lim}<mimic joint="{m4}" multiplier="3" offset="0.07"/></joint>
+    <origin xyz="0 0 0.2" rpy="0 0 0.3"/><axis xyz="1 0 0"/>{lim}
+    <mimic joint="{m4}" multiplier="3" offset="0.07"/></joint>
   <joint name="jo" type="revolute"><parent link="l1"/><child link="lo"/>
     <origin xyz="-0.1 0 0.1"/><axis xyz="0 0 1"/>{lim}</joint>
 </robot>
@@ -362,8 +393,10 @@ def test_reduced_kernels_are_checked_against_the_urdf_mimic(tmp_path):
 
 # --- saturation in the simulator ---------------------------------------------------------------
 
+
 def test_rigid_plant_saturation_clips_the_command(limited):
     from runtime.sim import RigidPlant, Simulator
+
     pkg, _ = limited
     x, v = np.array([0.2, -0.3, 0.1]), np.array([0.5, 0.1, -0.2])
     u = np.array([40.0, -40.0, 3.0])
@@ -378,14 +411,20 @@ def test_rigid_plant_saturation_clips_the_command(limited):
     drive = RigidPlant(pkg, space="drive", friction=None, backend="numpy", saturate=True)
     np.testing.assert_array_equal(drive.u_max, [5.0, 6.0])
     ref = RigidPlant(pkg, space="drive", friction=None, backend="numpy")
-    np.testing.assert_allclose(drive.accel(x[:2], v[:2], np.array([9.0, -9.0])),
-                               ref.accel(x[:2], v[:2], np.array([5.0, -6.0])), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        drive.accel(x[:2], v[:2], np.array([9.0, -9.0])),
+        ref.accel(x[:2], v[:2], np.array([5.0, -6.0])),
+        rtol=1e-12,
+        atol=1e-12,
+    )
     own = RigidPlant(pkg, friction=None, backend="numpy", saturate=[1.0, 1.0, 1.0])
     np.testing.assert_allclose(own.accel(x, v, u), free.accel(x, v, np.array([1.0, -1.0, 1.0])), rtol=1e-12)
     with pytest.raises(ValueError, match="saturate"):
         RigidPlant(pkg, friction=None, backend="numpy", saturate=[1.0, -1.0, 1.0])
     # a whole run: the state follows the clipped command, the log keeps the command as given
-    logs = [Simulator(plant, u0=u, dt=1e-3).run(0.05) for plant in (sat, RigidPlant(pkg, friction=None, backend="numpy"))]
+    logs = [
+        Simulator(plant, u0=u, dt=1e-3).run(0.05) for plant in (sat, RigidPlant(pkg, friction=None, backend="numpy"))
+    ]
     clipped_run = Simulator(RigidPlant(pkg, friction=None, backend="numpy"), u0=clipped, dt=1e-3).run(0.05)
     np.testing.assert_allclose(logs[0].x, clipped_run.x, rtol=1e-12, atol=1e-12)
     assert not np.allclose(logs[1].x, clipped_run.x)
@@ -395,13 +434,16 @@ def test_rigid_plant_saturation_clips_the_command(limited):
 def test_many_tips_on_a_long_chain_load_in_bounded_time(tmp_path):
     """Each link is walked once however many tips share it (3000 tips on a 3000-link chain)."""
     import time
+
     n = 3000
     links = "".join(f'  <link name="k{i}"/>\n' for i in range(n + 1))
-    joints = "".join(f'  <joint name="q{i}" type="fixed"><parent link="k{i}"/><child link="k{i + 1}"/></joint>\n'
-                     for i in range(n))
+    joints = "".join(
+        f'  <joint name="q{i}" type="fixed"><parent link="k{i}"/><child link="k{i + 1}"/></joint>\n' for i in range(n)
+    )
     (tmp_path / "long.urdf").write_text(f'<robot name="long">\n{links}{joints}</robot>\n')
     from modelgen.spec.reader import Reader
     from modelgen.spec.urdf import load_urdf_chain
+
     tips = [f"k{i}" for i in range(n, 0, -1)]
     t0 = time.perf_counter()
     chain = load_urdf_chain(Reader("spec.yaml"), {"urdf": "long.urdf", "tips": tips}, tmp_path / "spec.yaml")

@@ -126,8 +126,12 @@ def library_key(folder: Path, name: str) -> str:
         16 hexadecimal digits.
     """
     h = hashlib.sha256()
-    for part in ((folder / f"{name}.h").read_bytes(), (folder / f"{name}.c").read_bytes(),
-                 shim_source(HEADER_BYTES).encode(), " ".join(CFLAGS + LIBS).encode()):
+    for part in (
+        (folder / f"{name}.h").read_bytes(),
+        (folder / f"{name}.c").read_bytes(),
+        shim_source(HEADER_BYTES).encode(),
+        " ".join(CFLAGS + LIBS).encode(),
+    ):
         h.update(hashlib.sha256(part).digest())
     return h.hexdigest()[:16]
 
@@ -150,8 +154,9 @@ def library_name(folder: Path, name: str) -> str:
     return f"_{name}.{library_key(folder, name)}.so"
 
 
-def compile_library(folder: Path, name: str, target: Path, compiler: list[str] | None = None,
-                    flags: tuple[str, ...] = CFLAGS) -> list[str]:
+def compile_library(
+    folder: Path, name: str, target: Path, compiler: list[str] | None = None, flags: tuple[str, ...] = CFLAGS
+) -> list[str]:
     """Compile ``folder/<name>.c`` and the glue into the shared library ``target`` (atomically).
 
     Parameters
@@ -181,8 +186,10 @@ def compile_library(folder: Path, name: str, target: Path, compiler: list[str] |
     """
     compiler = compiler or find_compiler()
     if compiler is None:
-        raise CompilerNotFound(f"{name}: no C compiler found (set $CC, or install cc, gcc or clang); "
-                               f"the NumPy functions of the package work without one")
+        raise CompilerNotFound(
+            f"{name}: no C compiler found (set $CC, or install cc, gcc or clang); "
+            f"the NumPy functions of the package work without one"
+        )
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"modelgen-{name}-") as tmp:
@@ -195,8 +202,7 @@ def compile_library(folder: Path, name: str, target: Path, compiler: list[str] |
         except OSError as exc:
             raise CompilerNotFound(f"{name}: cannot run C compiler {compiler[0]!r}: {exc}") from None
         if res.returncode != 0:
-            raise RuntimeError(f"{name}: compiling the C kernels failed ({' '.join(cmd)}):\n"
-                               f"{res.stdout}{res.stderr}")
+            raise RuntimeError(f"{name}: compiling the C kernels failed ({' '.join(cmd)}):\n{res.stdout}{res.stderr}")
         fd, staged = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
         os.close(fd)
         shutil.copyfile(out, staged)
@@ -294,6 +300,7 @@ class Library:
 
             def call(*arrays):
                 fn(*[a.ctypes.data for a in arrays])
+
         return call
 
     def batch(self, kernel: str, n_inputs: int):
@@ -320,6 +327,7 @@ class Library:
             for a, step in inputs:
                 args += [a.ctypes.data, step]
             fn(n, *args, out.ctypes.data)
+
         return call
 
 
@@ -395,4 +403,3 @@ def package_library(module_file: str, name: str) -> Library:
         The loaded kernels.
     """
     return Library(Path(module_file).parent, name)
-

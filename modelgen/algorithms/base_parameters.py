@@ -221,16 +221,23 @@ def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BasePa
         if len(indep) == rank:
             break
     if len(indep) != rank:
-        raise ValueError(f"base parameters: greedy basis has {len(indep)} columns, numerical rank is {rank}; "
-                         "the regressor is badly conditioned over the sampled states")
+        raise ValueError(
+            f"base parameters: greedy basis has {len(indep)} columns, numerical rank is {rank}; "
+            "the regressor is badly conditioned over the sampled states"
+        )
     dep = [j for j in range(ncol) if j not in indep]
     K0 = _solve_K(W0, indep, dep)
     ng = len(g0)
     if ng == 0 or not dep:
         return BaseParameters(tuple(indep), tuple(dep), ((),), (_snap_all(K0),), True)
-    monos = [()] + [tuple(int(i == a) + int(i == b) for i in range(ng))
-                    for a, b in itertools.combinations_with_replacement(range(ng), 2)] \
+    monos = (
+        [()]
+        + [
+            tuple(int(i == a) + int(i == b) for i in range(ng))
+            for a, b in itertools.combinations_with_replacement(range(ng), 2)
+        ]
         + [tuple(int(i == a) for i in range(ng)) for a in range(ng)]
+    )
     monos = sorted(set(monos), key=lambda m: (sum(m), tuple(-e for e in m)))
     rng = np.random.default_rng(seed)
     scale = np.where(np.abs(g0) > 0, np.abs(g0), 0.1)
@@ -245,8 +252,9 @@ def base_parameters(stacked, ncol: int, g0: np.ndarray, seed: int = 0) -> BasePa
     if not ok:
         return BaseParameters(tuple(indep), tuple(dep), ((),), (_snap_all(K0),), False)
     used = [k for k, c in enumerate(coef) if np.any(c != 0.0)] or [0]
-    return BaseParameters(tuple(indep), tuple(dep), tuple(fit.monomials[k] for k in used),
-                          tuple(coef[k] for k in used), True)
+    return BaseParameters(
+        tuple(indep), tuple(dep), tuple(fit.monomials[k] for k in used), tuple(coef[k] for k in used), True
+    )
 
 
 def _snap_all(a: np.ndarray) -> np.ndarray:

@@ -67,17 +67,26 @@ def kinematic_regressor(v: ca.SX, p: ca.SX, indices: list[int], state: list[ca.S
     inputs = state + [p]
     for col, i in enumerate(indices):  # a parameter nonlinear in itself (an angle) is the culprit first
         if not _vanishes(ca.jacobian(Yk[:, col], theta[col]), inputs):
-            raise NotLinearError(i, "the frame velocity is not linear in this parameter (∂²v/∂θ² ≠ 0); an angle "
-                                    "(rpy) or a parameter used nonlinearly cannot be a kinematic parameter: list "
-                                    "lengths that enter joint or frame origins linearly")
+            raise NotLinearError(
+                i,
+                "the frame velocity is not linear in this parameter (∂²v/∂θ² ≠ 0); an angle "
+                "(rpy) or a parameter used nonlinearly cannot be a kinematic parameter: list "
+                "lengths that enter joint or frame origins linearly",
+            )
     for col, i in enumerate(indices):
         second = ca.jacobian(Yk[:, col], theta)
         if not _vanishes(second, inputs):
-            raise NotLinearError(i, "the frame velocity is not linear in this parameter jointly with the others "
-                                    "(a product of two kinematic parameters, ∂²v/∂θ_i∂θ_j ≠ 0)")
+            raise NotLinearError(
+                i,
+                "the frame velocity is not linear in this parameter jointly with the others "
+                "(a product of two kinematic parameters, ∂²v/∂θ_i∂θ_j ≠ 0)",
+            )
     rest = ca.substitute([v], [theta], [ca.SX.zeros(theta.shape)])[0]
     if not _vanishes(rest, inputs):
-        raise NotLinearError(None, "the frame velocity has a term that no kinematic parameter scales (a fixed "
-                                   "length in a joint or frame origin): J q̇ = Y^k θ^k needs every length on the "
-                                   "path to the frame to be a listed kinematic parameter (or a multiple of one)")
+        raise NotLinearError(
+            None,
+            "the frame velocity has a term that no kinematic parameter scales (a fixed "
+            "length in a joint or frame origin): J q̇ = Y^k θ^k needs every length on the "
+            "path to the frame to be a listed kinematic parameter (or a multiple of one)",
+        )
     return Yk

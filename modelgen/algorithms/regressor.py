@@ -144,8 +144,9 @@ def regressor_bodies(tree: Tree) -> list[int]:
     return [b.index for b in tree.bodies[1:] if b.coordinate is not None and b.index in massive]
 
 
-def rigid_body_regressor(tree: Tree, local: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX, gravity: ca.SX,
-                         keys: tuple[str, ...] = INERTIA_KEYS) -> ca.SX:
+def rigid_body_regressor(
+    tree: Tree, local: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX, gravity: ca.SX, keys: tuple[str, ...] = INERTIA_KEYS
+) -> ca.SX:
     """Compute the rigid-body block of Y^d (module docstring; Niemeyer & Slotine 1991).
 
     Parameters
@@ -191,12 +192,13 @@ def rigid_body_regressor(tree: Tree, local: list, qd: ca.SX, qdr: ca.SX, qddr: c
             n, f = wrenches[key]
             for j, (sw, sv) in carried[i].items():
                 terms = ([ca.dot(sw, n)] if n is not None else []) + ([ca.dot(sv, f)] if f is not None else [])
-                Y[tree.bodies[j].coordinate, col * len(keys) + kk] = terms[0] + terms[1] if len(terms) == 2 else terms[0]
+                Y[tree.bodies[j].coordinate, col * len(keys) + kk] = (
+                    terms[0] + terms[1] if len(terms) == 2 else terms[0]
+                )
     return Y
 
 
-def inertial_parameters(tree: Tree, local: list,
-                        keys: tuple[str, ...] = INERTIA_KEYS) -> tuple[list, list[str]]:
+def inertial_parameters(tree: Tree, local: list, keys: tuple[str, ...] = INERTIA_KEYS) -> tuple[list, list[str]]:
     """List θ^d of :func:`regressor_bodies`.
 
     Each entry is the inertia of a moving link plus every link fixed to it, about its origin, in
@@ -239,8 +241,9 @@ def inertial_parameters(tree: Tree, local: list,
     return values, names
 
 
-def joint_columns(tree: Tree, frictions: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX,
-                  names: tuple[str, ...], with_armature: bool = True) -> tuple[list, list, list[str]]:
+def joint_columns(
+    tree: Tree, frictions: list, qd: ca.SX, qdr: ca.SX, qddr: ca.SX, names: tuple[str, ...], with_armature: bool = True
+) -> tuple[list, list, list[str]]:
     """Build the armature and friction columns of Y^d over a set of coordinates.
 
     Only declared (non-zero) terms get a column: armature ⇒ q̈_r,k;  viscous ⇒ q̇_r,k;
@@ -275,6 +278,7 @@ def joint_columns(tree: Tree, frictions: list, qd: ca.SX, qdr: ca.SX, qddr: ca.S
         c = ca.SX.zeros(n, 1)
         c[k] = x
         return c
+
     if with_armature:
         for k, arm in enumerate(armatures(tree)):
             if not _is_zero(arm):

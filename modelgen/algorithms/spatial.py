@@ -264,15 +264,18 @@ def moved_inertia(placement, body: tuple, onto: tuple | None = None) -> tuple:
             terms = [] if onto is None else [onto[2][i, j]]
             if i == j:
                 others = [k for k in range(3) if k != i]
-                terms += [m * sum((p[k] * p[k] for k in others[1:]), p[others[0]] * p[others[0]]),
-                          sum(((2 * p[k]) * rh[k] for k in others[1:]), (2 * p[others[0]]) * rh[others[0]])]
+                terms += [
+                    m * sum((p[k] * p[k] for k in others[1:]), p[others[0]] * p[others[0]]),
+                    sum(((2 * p[k]) * rh[k] for k in others[1:]), (2 * p[others[0]]) * rh[others[0]]),
+                ]
             else:  # factors ordered so that constant coefficients (−p_i, 2 p_k) fold
                 terms += [-(m * (p[i] * p[j])), (-p[i]) * rh[j], (-p[j]) * rh[i]]
             terms.append(sum((rio[i, k] * rot[j, k] for k in range(1, 3)), rio[i, 0] * rot[j, 0]))
             ent[i, j] = sum_constants_first(terms)
     i_new = ca.vertcat(*[ca.horzcat(*[ent[min(i, j), max(i, j)] for j in range(3)]) for i in range(3)])
-    h_new = ca.vertcat(*[sum_constants_first(([] if onto is None else [onto[1][i]]) + [m * p[i], rh[i]])
-                         for i in range(3)])
+    h_new = ca.vertcat(
+        *[sum_constants_first(([] if onto is None else [onto[1][i]]) + [m * p[i], rh[i]]) for i in range(3)]
+    )
     return (m if onto is None else onto[0] + m), h_new, i_new
 
 

@@ -17,7 +17,6 @@ of the table-driven helper of :mod:`modelgen.codegen.c_trig`.
 
 from __future__ import annotations
 
-import math
 import re
 
 from modelgen.codegen import c_trig
@@ -26,19 +25,39 @@ from modelgen.codegen.text import c_comment, c_string
 from modelgen.ir import Arg, Routine
 
 _OPS = {
-    "assign": "{0}", "add": "{0} + {1}", "sub": "{0} - {1}", "mul": "{0} * {1}", "div": "{0} / {1}",
-    "neg": "-{0}", "sq": "{0} * {0}", "twice": "{0} + {0}", "inv": "1.0 / {0}", "pow": "pow({0}, {1})",
-    "sin": "sin({0})", "cos": "cos({0})", "tan": "tan({0})", "exp": "exp({0})", "log": "log({0})",
-    "sqrt": "sqrt({0})", "asin": "asin({0})", "acos": "acos({0})", "atan": "atan({0})",
-    "atan2": "atan2({0}, {1})", "tanh": "tanh({0})", "fabs": "fabs({0})", "fmin": "fmin({0}, {1})",
+    "assign": "{0}",
+    "add": "{0} + {1}",
+    "sub": "{0} - {1}",
+    "mul": "{0} * {1}",
+    "div": "{0} / {1}",
+    "neg": "-{0}",
+    "sq": "{0} * {0}",
+    "twice": "{0} + {0}",
+    "inv": "1.0 / {0}",
+    "pow": "pow({0}, {1})",
+    "sin": "sin({0})",
+    "cos": "cos({0})",
+    "tan": "tan({0})",
+    "exp": "exp({0})",
+    "log": "log({0})",
+    "sqrt": "sqrt({0})",
+    "asin": "asin({0})",
+    "acos": "acos({0})",
+    "atan": "atan({0})",
+    "atan2": "atan2({0}, {1})",
+    "tanh": "tanh({0})",
+    "fabs": "fabs({0})",
+    "fmin": "fmin({0}, {1})",
     "fmax": "fmax({0}, {1})",
     # sign(x): 1, -1, or x itself for ±0 and NaN (NaN propagates).
     "sign": "({0} > 0.0 ? 1.0 : ({0} < 0.0 ? -1.0 : {0}))",
 }
 
-_C_KEYWORDS = set("""auto break case char const continue default do double else enum extern float for goto if
+_C_KEYWORDS = set(
+    """auto break case char const continue default do double else enum extern float for goto if
 inline int long register restrict return short signed sizeof static struct switch typedef union unsigned void
-volatile while _Bool _Complex _Imaginary n i out""".split())
+volatile while _Bool _Complex _Imaginary n i out""".split()
+)
 
 
 def c_identifier(name: str) -> str:
@@ -84,8 +103,10 @@ class CPrinter(Printer):
             ``{name.h: text, name.c: text}``.
         """
         prefix = c_identifier(header.name)
-        return {f"{prefix}.h": header_text(prefix, routines, header),
-                f"{prefix}.c": source_text(prefix, routines, header)}
+        return {
+            f"{prefix}.h": header_text(prefix, routines, header),
+            f"{prefix}.c": source_text(prefix, routines, header),
+        }
 
 
 literal = CPrinter().literal
@@ -145,8 +166,10 @@ def _comment(prefix: str, r: Routine) -> list[str]:
         lines.append(f" *   in  {name}: {_layout(a)}" + (f" [{c_comment(a.doc)}]" if a.doc else ""))
     for name, a in zip(outs, r.outputs):
         lines.append(f" *   out {name}: {_layout(a)}" + (f" [{c_comment(a.doc)}]" if a.doc else ""))
-    lines.append(f" *   {r.op_count} operations. Batch form: n states, input j of state i at"
-                 f" in_j + i*in_j_step (step 0: shared), output at out + i*size. */")
+    lines.append(
+        f" *   {r.op_count} operations. Batch form: n states, input j of state i at"
+        f" in_j + i*in_j_step (step 0: shared), output at out + i*size. */"
+    )
     return lines
 
 
@@ -166,11 +189,12 @@ def print_function(prefix: str, r: Routine) -> str:
         C source of both function definitions.
     """
     ins, outs = _arg_names(r)
-    used = sorted({ins_.out for ins_ in r.body if ins_.op != "output"}
-                  | {ins_.out2 for ins_ in r.body if ins_.op == "sincos"})
+    used = sorted(
+        {ins_.out for ins_ in r.body if ins_.op != "output"} | {ins_.out2 for ins_ in r.body if ins_.op == "sincos"}
+    )
     lines = [signature(prefix, r) + "\n{"]
     for start in range(0, len(used), 8):
-        lines.append("    double " + ", ".join(f"w{k}" for k in used[start:start + 8]) + ";")
+        lines.append("    double " + ", ".join(f"w{k}" for k in used[start : start + 8]) + ";")
     read = {ins_.index[0] for ins_ in r.body if ins_.op == "input"}
     lines += [f"    (void){n};  /* not read */" for k, n in enumerate(ins) if k not in read]
     for k, o in enumerate(r.outputs):
@@ -192,17 +216,25 @@ def print_function(prefix: str, r: Routine) -> str:
     lines.append("}")
     sizes = " + ".join(f"{o.size}" for o in r.outputs)
     call = ", ".join([f"{n} + i * {n}_step" for n in ins] + [f"{n} + i * {o.size}" for n, o in zip(outs, r.outputs)])
-    lines += ["", signature(prefix, r, batch=True) + "\n{", "    size_t i;",
-              f"    for (i = 0; i < n; ++i) {{  /* output size {sizes} */",
-              f"        {prefix}_{r.name}({call});", "    }", "}"]
+    lines += [
+        "",
+        signature(prefix, r, batch=True) + "\n{",
+        "    size_t i;",
+        f"    for (i = 0; i < n; ++i) {{  /* output size {sizes} */",
+        f"        {prefix}_{r.name}({call});",
+        "    }",
+        "}",
+    ]
     return "\n".join(lines) + "\n"
 
 
 def _banner(h: Header) -> str:
-    return (f"/* {c_comment(h.title)}\n *\n * DO NOT EDIT: generated by modelgen {c_comment(h.version)} from "
-            f"{c_comment(h.source)} (sha256 {c_comment(h.sha256)}).\n"
-            f" * C99, re-entrant (no allocation, no global or static mutable state); inputs const double *,\n"
-            f" * outputs last, row-major; SI units and radians. */\n")
+    return (
+        f"/* {c_comment(h.title)}\n *\n * DO NOT EDIT: generated by modelgen {c_comment(h.version)} from "
+        f"{c_comment(h.source)} (sha256 {c_comment(h.sha256)}).\n"
+        f" * C99, re-entrant (no allocation, no global or static mutable state); inputs const double *,\n"
+        f" * outputs last, row-major; SI units and radians. */\n"
+    )
 
 
 def header_text(prefix: str, routines: list[Routine], h: Header) -> str:
@@ -223,8 +255,18 @@ def header_text(prefix: str, routines: list[Routine], h: Header) -> str:
         The header file's text.
     """
     guard = f"{prefix.upper()}_H"
-    lines = [_banner(h), f"#ifndef {guard}", f"#define {guard}", "",
-             "#include <stddef.h>", "", "#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
+    lines = [
+        _banner(h),
+        f"#ifndef {guard}",
+        f"#define {guard}",
+        "",
+        "#include <stddef.h>",
+        "",
+        "#ifdef __cplusplus",
+        'extern "C" {',
+        "#endif",
+        "",
+    ]
     lines += [f"#define {prefix.upper()}_{c_identifier(k).upper()} {_define(v)}" for k, v in h.defines.items()]
     lines.append(f'#define {prefix.upper()}_SPEC_SHA256 "{c_string(h.sha256)}"')
     for r in routines:
@@ -259,5 +301,4 @@ def source_text(prefix: str, routines: list[Routine], h: Header) -> str:
     """
     bodies = [print_function(prefix, r) for r in routines]
     helper = [c_trig.helper_source(prefix)] if any(i.op == "sincos" for r in routines for i in r.body) else []
-    return "\n".join([_banner(h), f'#include "{prefix}.h"\n\n#include <math.h>\n',
-                      *helper, *bodies])
+    return "\n".join([_banner(h), f'#include "{prefix}.h"\n\n#include <math.h>\n', *helper, *bodies])

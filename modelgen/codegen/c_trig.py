@@ -33,10 +33,10 @@ def constants() -> dict:
     with mp.workdps(50):
         h = 2 * mp.pi / N_TABLE
         mant, exp = math.frexp(float(h))
-        h1 = math.ldexp(math.floor(mant * 2.0 ** 32) / 2.0 ** 32, exp)
+        h1 = math.ldexp(math.floor(mant * 2.0**32) / 2.0**32, exp)
         rest = h - mp.mpf(h1)
         mant, exp = math.frexp(float(rest))
-        h2 = math.ldexp(math.floor(mant * 2.0 ** 32) / 2.0 ** 32, exp)
+        h2 = math.ldexp(math.floor(mant * 2.0**32) / 2.0**32, exp)
         h3 = float(rest - mp.mpf(h2))
         table = [tuple(_snap(float(f(k * h))) for f in (mp.sin, mp.cos)) for k in range(N_TABLE)]
         return {"table": table, "inv_h": float(1 / h), "h": (h1, h2, h3)}
@@ -96,7 +96,7 @@ static inline void {helper_name(prefix)}(double x, double *s, double *c)
         *c = cos(x);
         return;
     }}
-    kd = (x * {k['inv_h']!r} + {MAGIC!r}) - {MAGIC!r};
+    kd = (x * {k["inv_h"]!r} + {MAGIC!r}) - {MAGIC!r};
     k = (unsigned)(int)kd & {N_TABLE - 1}u;
     r = ((x - kd * {h1!r}) - kd * {h2!r}) - kd * {h3!r};
     z = r * r;

@@ -9,8 +9,8 @@ the compiled library. :func:`constants` writes the module constants both share.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from modelgen.codegen.text import py_docstring
 from modelgen.ir import Arg, Package, Routine
@@ -119,13 +119,27 @@ def api_functions(routines, default_frame: str | None, backend: Backend) -> list
         default = default_frame if default_frame in frames else (frames[0] if frames else None)
         doc = "    " + py_docstring(docstring(first, default, backend.note), indent="    ")
         if first.api.frame is not None:
-            table = ", ".join(f"{r.api.frame!r}: ({', '.join(backend.kernels(r))})"
-                              for r in sorted(group, key=lambda r: r.api.frame))
-            out += [f"_{name.upper()}_BY_FRAME = {{{table}}}", "", "",
-                    f"def {name}({sig}, frame={default!r}):", doc,
-                    *backend.body(first, ins, f"_select(_{name.upper()}_BY_FRAME, frame, {name!r})", True), "", ""]
+            table = ", ".join(
+                f"{r.api.frame!r}: ({', '.join(backend.kernels(r))})" for r in sorted(group, key=lambda r: r.api.frame)
+            )
+            out += [
+                f"_{name.upper()}_BY_FRAME = {{{table}}}",
+                "",
+                "",
+                f"def {name}({sig}, frame={default!r}):",
+                doc,
+                *backend.body(first, ins, f"_select(_{name.upper()}_BY_FRAME, frame, {name!r})", True),
+                "",
+                "",
+            ]
         else:
-            out += [f"def {name}({sig}):", doc, *backend.body(first, ins, ", ".join(backend.kernels(first)), False), "", ""]
+            out += [
+                f"def {name}({sig}):",
+                doc,
+                *backend.body(first, ins, ", ".join(backend.kernels(first)), False),
+                "",
+                "",
+            ]
     return out
 
 
@@ -155,15 +169,22 @@ def docstring(r: Routine, default_frame: str | None, note: str = "") -> str:
     lines += ["Parameters", "----------"]
     for a in r.inputs:
         if a.name == "p":
-            lines += [f"p : array_like, shape ({a.size},) or (..., {a.size}), optional",
-                      "    Parameter vector in PARAM_NAMES order (default P0)."]
+            lines += [
+                f"p : array_like, shape ({a.size},) or (..., {a.size}), optional",
+                "    Parameter vector in PARAM_NAMES order (default P0).",
+            ]
         else:
             lines += [f"{a.name} : array_like, shape ({a.size},) or (..., {a.size})", f"    {_sentence(a.doc, a.name)}"]
     if default_frame is not None:
         lines += ["frame : str, optional", f"    One of FRAMES (default {default_frame!r})."]
     shape = "(...)" if r.api.scalar else "(..., " + ", ".join(str(s) for s in r.outputs[0].shape) + ")"
-    lines += ["", "Returns", "-------", f"ndarray, shape {shape}",
-              "    One result per leading index" + (" (a float for one state)." if r.api.scalar else ".")]
+    lines += [
+        "",
+        "Returns",
+        "-------",
+        f"ndarray, shape {shape}",
+        "    One result per leading index" + (" (a float for one state)." if r.api.scalar else "."),
+    ]
     return "\n".join(lines)
 
 
@@ -187,20 +208,34 @@ def constants(pkg: Package) -> list[str]:
     list of str
         Lines of Python source.
     """
-    lines = [f"NAME = {pkg.name!r}", f"SPEC_SHA256 = {pkg.spec_sha256!r}", f"NQ = {pkg.nq}",
-             f"JOINT_NAMES = {pkg.joint_names!r}", f"PARAM_NAMES = {pkg.param_names!r}",
-             f"NP = {len(pkg.param_names)}", f"P0 = _np.array({list(pkg.p0)!r})", "P0.flags.writeable = False",
-             "PARAMETER_SETS = {" + ", ".join(f"{k!r}: _np.array({list(v)!r})" for k, v in pkg.parameter_sets.items())
-             + "}", f"FRAMES = {pkg.frames!r}", f"GRAVITY_DEFAULT = {pkg.gravity!r}"]
+    lines = [
+        f"NAME = {pkg.name!r}",
+        f"SPEC_SHA256 = {pkg.spec_sha256!r}",
+        f"NQ = {pkg.nq}",
+        f"JOINT_NAMES = {pkg.joint_names!r}",
+        f"PARAM_NAMES = {pkg.param_names!r}",
+        f"NP = {len(pkg.param_names)}",
+        f"P0 = _np.array({list(pkg.p0)!r})",
+        "P0.flags.writeable = False",
+        "PARAMETER_SETS = {" + ", ".join(f"{k!r}: _np.array({list(v)!r})" for k, v in pkg.parameter_sets.items()) + "}",
+        f"FRAMES = {pkg.frames!r}",
+        f"GRAVITY_DEFAULT = {pkg.gravity!r}",
+    ]
     for cs in pkg.coordinates:
         if cs.kind == "reduced":
-            lines += [f"NQ_REDUCED = {len(cs.names)}", f"REDUCED_NAMES = {cs.names!r}",
-                      f"REDUCTION_MAP = _np.array({_lists(cs.matrix)!r})  # q = REDUCTION_MAP @ q_ind + REDUCTION_OFFSET",
-                      f"REDUCTION_OFFSET = _np.array({list(cs.offset)!r})"]
+            lines += [
+                f"NQ_REDUCED = {len(cs.names)}",
+                f"REDUCED_NAMES = {cs.names!r}",
+                f"REDUCTION_MAP = _np.array({_lists(cs.matrix)!r})  # q = REDUCTION_MAP @ q_ind + REDUCTION_OFFSET",
+                f"REDUCTION_OFFSET = _np.array({list(cs.offset)!r})",
+            ]
         if cs.kind == "drive":
-            lines += [f"NQ_DRIVE = {len(cs.names)}", f"MOTOR_NAMES = {cs.names!r}",
-                      f"ACTUATION = _np.array({_lists(cs.matrix)!r})  # theta = ACTUATION @ q_ind; "
-                      "tau_joint = ACTUATION.T @ tau_motor"]
+            lines += [
+                f"NQ_DRIVE = {len(cs.names)}",
+                f"MOTOR_NAMES = {cs.names!r}",
+                f"ACTUATION = _np.array({_lists(cs.matrix)!r})  # theta = ACTUATION @ q_ind; "
+                "tau_joint = ACTUATION.T @ tau_motor",
+            ]
     lines.append("# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given).")
     for cs in pkg.coordinates:
         for key, values in cs.limits.items():

@@ -82,7 +82,7 @@ def c_comment(text: str) -> str:
     out: list[str] = []
     prev = ""
     for ch in text:
-        if (ch in "%\\" or not ch.isprintable() or (prev, ch) in (("*", "/"), ("/", "*"), ("?", "?"))):
+        if ch in "%\\" or not ch.isprintable() or (prev, ch) in (("*", "/"), ("/", "*"), ("?", "?")):
             out.append(_percent(ch))
             prev = "%"
         else:

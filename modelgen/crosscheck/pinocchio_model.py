@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from modelgen.spec.expr import evaluate
 from modelgen.rotation import rpy_matrix
+from modelgen.spec.expr import evaluate
 from modelgen.spec.types import RobotSpec
 
 
@@ -123,6 +123,7 @@ def _urdf_path(spec: RobotSpec):
     from pathlib import Path
 
     from modelgen.spec.urdf import resolve_urdf
+
     return resolve_urdf(spec.urdf, Path(spec.source).resolve())
 
 
@@ -160,6 +161,7 @@ def _affine(spec: RobotSpec, mimics: dict) -> tuple[callable, list[str]]:
             out = ({}, 0.0)
         memo[name] = out
         return out
+
     return expr, independent
 
 
@@ -186,8 +188,9 @@ def _actuation(spec: RobotSpec, independent: tuple[str, ...]) -> np.ndarray | No
     return A
 
 
-def _lock_configuration(full: pin.Model, spec: RobotSpec, mimics: dict, lock: list[int],
-                        original: dict[str, str]) -> np.ndarray:
+def _lock_configuration(
+    full: pin.Model, spec: RobotSpec, mimics: dict, lock: list[int], original: dict[str, str]
+) -> np.ndarray:
     """The full model's configuration at which the joints ``lock`` are held: 0, or a locked mimic
     joint's multiplier·q_master + offset (an error if it would follow a moving joint)."""
     expr, _ = _affine(spec, mimics)
@@ -216,8 +219,11 @@ def _placement(xyz, rpy, env) -> pin.SE3:
 
 def _inertia(inertial, env) -> pin.Inertia:
     ixx, iyy, izz, ixy, ixz, iyz = (_val(v, env) for v in inertial.inertia)
-    return pin.Inertia(_val(inertial.mass, env), np.array([_val(c, env) for c in inertial.com]),
-                       np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
+    return pin.Inertia(
+        _val(inertial.mass, env),
+        np.array([_val(c, env) for c in inertial.com]),
+        np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]),
+    )
 
 
 def _from_spec(spec: RobotSpec, env) -> Reference:
@@ -232,7 +238,11 @@ def _from_spec(spec: RobotSpec, env) -> Reference:
             support[j.child] = (jid, X)
         else:
             axis = np.array(j.axis, dtype=float)
-            jm = pin.JointModelRevoluteUnaligned(axis) if j.type == "revolute" else pin.JointModelPrismaticUnaligned(axis)
+            jm = (
+                pin.JointModelRevoluteUnaligned(axis)
+                if j.type == "revolute"
+                else pin.JointModelPrismaticUnaligned(axis)
+            )
             jid = model.addJoint(jid, jm, X, j.name)
             support[j.child] = (jid, pin.SE3.Identity())
             arm[j.name] = _val(j.armature, env)
@@ -288,8 +298,7 @@ def _from_urdf(spec: RobotSpec, env, mimics: dict) -> Reference:
     full, original = _parse_urdf(_urdf_path(spec))
     chain = {j.name for j in spec.moving_joints}
     lock = [i for i in range(1, full.njoints) if original.get(full.names[i], full.names[i]) not in chain]
-    model = pin.buildReducedModel(full, lock, _lock_configuration(full, spec, mimics, lock, original)) \
-        if lock else full
+    model = pin.buildReducedModel(full, lock, _lock_configuration(full, spec, mimics, lock, original)) if lock else full
     for i, name in enumerate(model.names):  # the URDF's joint names again (getJointId by our names)
         model.names[i] = original.get(name, name)
     data = model.createData()
@@ -301,6 +310,7 @@ def _from_urdf(spec: RobotSpec, env, mimics: dict) -> Reference:
     def support_of(link):
         fr = model.frames[model.getFrameId(link, pin.FrameType.BODY)]
         return fr.parentJoint, fr.placement
+
     _add_named_frames(model, spec, env, support_of)
     return Reference(model, _velocity_order(model, spec), X_root_base)
 

@@ -51,10 +51,12 @@ def reference_terms(ref: Reference, q, qd, qdd, frames) -> dict:
     qp, vp, ap = ref.q_pin(q), ref.v_pin(qd), ref.v_pin(qdd)
     P = ref.perm
     nv = m.nv  # Eigen → NumPy drops unit dimensions: reshape everything explicitly
-    out = {"M": _crba(ref, d, qp),
-           "C": np.array(pin.computeCoriolisMatrix(m, d, qp, vp)).reshape(nv, nv)[np.ix_(P, P)],
-           "G": np.array(pin.computeGeneralizedGravity(m, d, qp)).reshape(nv)[P],
-           "tau": np.array(pin.rnea(m, d, qp, vp, ap)).reshape(nv)[P]}
+    out = {
+        "M": _crba(ref, d, qp),
+        "C": np.array(pin.computeCoriolisMatrix(m, d, qp, vp)).reshape(nv, nv)[np.ix_(P, P)],
+        "G": np.array(pin.computeGeneralizedGravity(m, d, qp)).reshape(nv)[P],
+        "tau": np.array(pin.rnea(m, d, qp, vp, ap)).reshape(nv)[P],
+    }
     pin.computeJointJacobians(m, d, qp)
     pin.framesForwardKinematics(m, d, qp)
     Xinv = ref.X_root_base.inverse()
@@ -107,21 +109,26 @@ def reference_extras(ref: Reference, q, qd, frames) -> dict:
     qp, vp = ref.q_pin(q), ref.v_pin(qd)
     P, R = ref.perm, ref.X_root_base.rotation.T
     nv = m.nv
-    out = {"M": _crba(ref, d, qp),
-           "nle": np.array(pin.nonLinearEffects(m, d, qp, vp)).reshape(nv)[P],
-           "kinetic": pin.computeKineticEnergy(m, d, qp, vp) + 0.5 * np.sum(m.armature[P] * qd ** 2),
-           "potential": pin.computePotentialEnergy(m, d, qp) - _potential_offset(ref)}
+    out = {
+        "M": _crba(ref, d, qp),
+        "nle": np.array(pin.nonLinearEffects(m, d, qp, vp)).reshape(nv)[P],
+        "kinetic": pin.computeKineticEnergy(m, d, qp, vp) + 0.5 * np.sum(m.armature[P] * qd**2),
+        "potential": pin.computePotentialEnergy(m, d, qp) - _potential_offset(ref),
+    }
     pin.computeJointJacobiansTimeVariation(m, d, qp, vp)
     pin.forwardKinematics(m, d, qp, vp, np.zeros(m.nv))
     pin.updateFramePlacements(m, d)
     for f in frames:
         fid = frame_id(ref, f)
-        dJ = np.array(pin.getFrameJacobianTimeVariation(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, nv)[:, P]
+        dJ = np.array(pin.getFrameJacobianTimeVariation(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(
+            6, nv
+        )[:, P]
         out[f"jacobian_dot:{f}"] = _rotate_rows(R, dJ)
         a = pin.getFrameClassicalAcceleration(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         out[f"jacobian_dot_qd:{f}"] = np.concatenate([R @ a.linear, R @ a.angular])
-        out[f"jacobian_scale:{f}"] = np.max(np.abs(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)),
-                                            initial=0.0)
+        out[f"jacobian_scale:{f}"] = np.max(
+            np.abs(pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)), initial=0.0
+        )
     return out
 
 
@@ -164,22 +171,31 @@ def extra_pairs(pkg, ref: Reference, s: str, T, c, x, xd, p, frames) -> dict:
     if s == "":
         d = ref.model.createData()
         qp, vp = ref.q_pin(x), ref.v_pin(xd)
-        fd = {k: np.array(pin.aba(ref.model, d, qp, vp, ref.v_pin(tau - f))).reshape(-1)[ref.perm]
-              for k, f in (("", fr), ("_nofriction", 0 * fr))}
+        fd = {
+            k: np.array(pin.aba(ref.model, d, qp, vp, ref.v_pin(tau - f))).reshape(-1)[ref.perm]
+            for k, f in (("", fr), ("_nofriction", 0 * fr))
+        }
     else:
         Mx = T.T @ r["M"] @ T
         fd = {k: np.linalg.solve(Mx, tau - T.T @ r["nle"] - f) for k, f in (("", fr), ("_nofriction", 0 * fr))}
-    pairs = {f"forward_dynamics{k}{s}": (getattr(pkg, f"forward_dynamics{k}{s}")(x, xd, tau, p), v)
-             for k, v in fd.items()}
+    pairs = {
+        f"forward_dynamics{k}{s}": (getattr(pkg, f"forward_dynamics{k}{s}")(x, xd, tau, p), v) for k, v in fd.items()
+    }
     pairs[f"kinetic_energy{s}"] = (getattr(pkg, f"kinetic_energy{s}")(x, xd, p), np.array([r["kinetic"]]))
     pairs[f"potential_energy{s}"] = (getattr(pkg, f"potential_energy{s}")(x, p), np.array([r["potential"]]))
     v = np.max(np.abs(T @ xd), initial=0.0)
     for f in frames:  # a bias that is zero by structure (a link on a prismatic joint) is summed from terms |J| v²
         scale = r[f"jacobian_scale:{f}"]
-        pairs[f"jacobian_dot{s}:{f}"] = (getattr(pkg, f"jacobian_dot{s}")(x, xd, p, frame=f), r[f"jacobian_dot:{f}"] @ T,
-                                         scale * v)
-        pairs[f"jacobian_dot_qd{s}:{f}"] = (getattr(pkg, f"jacobian_dot_qd{s}")(x, xd, p, frame=f),
-                                           r[f"jacobian_dot_qd:{f}"], scale * v * v)
+        pairs[f"jacobian_dot{s}:{f}"] = (
+            getattr(pkg, f"jacobian_dot{s}")(x, xd, p, frame=f),
+            r[f"jacobian_dot:{f}"] @ T,
+            scale * v,
+        )
+        pairs[f"jacobian_dot_qd{s}:{f}"] = (
+            getattr(pkg, f"jacobian_dot_qd{s}")(x, xd, p, frame=f),
+            r[f"jacobian_dot_qd:{f}"],
+            scale * v * v,
+        )
     return pairs
 
 
@@ -223,8 +239,11 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
     frames = list(pkg.FRAMES)
     coords = [("", np.eye(pkg.NQ), np.zeros(pkg.NQ))]
     T, c = ref.T, ref.c
-    checks = {"REDUCTION_MAP": _map_error((getattr(pkg, "REDUCTION_MAP", np.eye(pkg.NQ)),
-                                           getattr(pkg, "REDUCTION_OFFSET", np.zeros(pkg.NQ))), (T, c))}
+    checks = {
+        "REDUCTION_MAP": _map_error(
+            (getattr(pkg, "REDUCTION_MAP", np.eye(pkg.NQ)), getattr(pkg, "REDUCTION_OFFSET", np.zeros(pkg.NQ))), (T, c)
+        )
+    }
     if tuple(getattr(pkg, "REDUCED_NAMES", pkg.JOINT_NAMES)) != ref.independent:
         checks["REDUCTION_MAP"] = np.inf
     if hasattr(pkg, "NQ_REDUCED") and checks["REDUCTION_MAP"] < np.inf:
@@ -240,18 +259,21 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
             n = T.shape[1]
             x, xd, xdd = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n) * 2, rng.normal(size=n) * 3
             r = reference_terms(ref, T @ x + c, T @ xd, T @ xdd, frames)
-            pairs = {f"M{s}": (getattr(pkg, f"M{s}")(x, p), T.T @ r["M"] @ T),
-                     f"C{s}": (getattr(pkg, f"C{s}")(x, xd, p), T.T @ r["C"] @ T),
-                     f"G{s}": (getattr(pkg, f"G{s}")(x, p), T.T @ r["G"]),
-                     f"tau{s}": (getattr(pkg, f"tau{s}")(x, xd, xdd, p), T.T @ r["tau"])}
+            pairs = {
+                f"M{s}": (getattr(pkg, f"M{s}")(x, p), T.T @ r["M"] @ T),
+                f"C{s}": (getattr(pkg, f"C{s}")(x, xd, p), T.T @ r["C"] @ T),
+                f"G{s}": (getattr(pkg, f"G{s}")(x, p), T.T @ r["G"]),
+                f"tau{s}": (getattr(pkg, f"tau{s}")(x, xd, xdd, p), T.T @ r["tau"]),
+            }
             for f in frames:
                 pairs[f"fk{s}:{f}"] = (getattr(pkg, f"fk{s}")(x, p, frame=f), r[f"fk:{f}"])
                 pairs[f"jacobian{s}:{f}"] = (getattr(pkg, f"jacobian{s}")(x, p, frame=f), r[f"jacobian:{f}"] @ T)
             if hasattr(pkg, f"forward_dynamics{s}"):
                 pairs.update(extra_pairs(pkg, ref, s, T, c, x, xd, p, frames))
             for k, (ours, theirs, *scale) in pairs.items():  # an optional third entry: the scale of the terms
-                errs.setdefault(k, []).append((np.max(np.abs(ours - theirs), initial=0.0),
-                                               max([np.max(np.abs(theirs), initial=0.0)] + scale)))
+                errs.setdefault(k, []).append(
+                    (np.max(np.abs(ours - theirs), initial=0.0), max([np.max(np.abs(theirs), initial=0.0)] + scale))
+                )
     out = {k: max(e for e, _ in v) / max(max(s for _, s in v), SCALE_FLOOR) for k, v in errs.items()}
     return {**out, **checks}
 

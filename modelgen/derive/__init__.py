@@ -76,8 +76,9 @@ def derive(spec: RobotSpec, progress=None) -> DerivedModel:
     if len(set(frames.values())) != len(frames):
         raise ValueError("two frame names map to the same kernel name; rename one")
     local = link_placements(tree, sym.q)
-    ctx = DerivationContext(spec, tree, sym, coordinate_sets(tree), frames, local,
-                            world_placements(tree, local), progress=progress)
+    ctx = DerivationContext(
+        spec, tree, sym, coordinate_sets(tree), frames, local, world_placements(tree, local), progress=progress
+    )
     ctx.full["M"] = mass_matrix(tree, local, sym.q)
     ctx.full["C"] = coriolis_matrix(ctx.full["M"], sym.q, sym.qd)
     ctx.full["G"] = gravity_vector(tree, ctx.world, sym.q)

@@ -156,8 +156,17 @@ class DerivationContext:
         syms = dict(zip(("q", "qd", "qdd"), self.coordinate_symbols(cs)))
         return [(Arg(n, (cs.n,), UNITS[n]), syms[n]) for n in names] + [(self.parg, self.sym.p)]
 
-    def add(self, name: str, inputs, expr: ca.SX, shape: tuple[int, ...], doc: str,
-            api: str | None = None, frame: str | None = None, api_doc: str | None = None) -> Routine:
+    def add(
+        self,
+        name: str,
+        inputs,
+        expr: ca.SX,
+        shape: tuple[int, ...],
+        doc: str,
+        api: str | None = None,
+        frame: str | None = None,
+        api_doc: str | None = None,
+    ) -> Routine:
         """Lower an expression to a routine and add it.
 
         Parameters
@@ -187,7 +196,12 @@ class DerivationContext:
         if self.progress:
             self.progress(name)
         scalar = shape == ()
-        r = lower(name, inputs, [(Arg("out", (1,) if scalar else shape), expr)], doc,
-                  Api(api, api_doc or doc, frame, scalar) if api else None)
+        r = lower(
+            name,
+            inputs,
+            [(Arg("out", (1,) if scalar else shape), expr)],
+            doc,
+            Api(api, api_doc or doc, frame, scalar) if api else None,
+        )
         self.routines.append(r)
         return r

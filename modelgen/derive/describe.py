@@ -45,18 +45,29 @@ def describe(model) -> Package:
     frames = tuple(sorted(model.frame_kernels))
     framed = [r.api.frame for r in model.routines if r.api is not None and r.api.frame is not None]
     default = TIP if TIP in frames else (framed[0] if framed else None)
-    manifest = {"coordinates": {cs.kind: list(cs.names) for cs in model.coordinates},
-                "limits": limits.manifest_entry(tree, model.coordinates), "tools": {"casadi": casadi.__version__},
-                **model.info}
+    manifest = {
+        "coordinates": {cs.kind: list(cs.names) for cs in model.coordinates},
+        "limits": limits.manifest_entry(tree, model.coordinates),
+        "tools": {"casadi": casadi.__version__},
+        **model.info,
+    }
     return Package(
-        name=spec.name, description=spec.description, source=spec.source, spec_sha256=spec.sha256,
-        joint_names=tuple(tree.joint_names), param_names=tuple(spec.parameters),
+        name=spec.name,
+        description=spec.description,
+        source=spec.source,
+        spec_sha256=spec.sha256,
+        joint_names=tuple(tree.joint_names),
+        param_names=tuple(spec.parameters),
         p0=tuple(float(v) for v in spec.parameters.values()),
         parameter_sets={k: tuple(float(x) for x in v.values()) for k, v in spec.parameter_sets.items()},
-        frames=frames, default_frame=default,
+        frames=frames,
+        default_frame=default,
         gravity=tuple(float(evaluate(v, spec.parameters)) for v in spec.gravity),
-        coordinates=tuple(coordinates), constants=dict(model.info.get("constants", {})),
-        routines=tuple(model.routines), manifest=manifest)
+        coordinates=tuple(coordinates),
+        constants=dict(model.info.get("constants", {})),
+        routines=tuple(model.routines),
+        manifest=manifest,
+    )
 
 
 def _rows(a) -> tuple[tuple[float, ...], ...]:

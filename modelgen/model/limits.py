@@ -29,10 +29,12 @@ CONSTANT = {"q_min": "Q_MIN", "q_max": "Q_MAX", "qd_max": "QD_MAX", "tau_max": "
 
 
 def _rows(limits: list[Limits]) -> dict[str, np.ndarray]:
-    return {"q_min": np.array([x.lower for x in limits], dtype=float),
-            "q_max": np.array([x.upper for x in limits], dtype=float),
-            "qd_max": np.array([x.velocity for x in limits], dtype=float),
-            "tau_max": np.array([x.effort for x in limits], dtype=float)}
+    return {
+        "q_min": np.array([x.lower for x in limits], dtype=float),
+        "q_max": np.array([x.upper for x in limits], dtype=float),
+        "qd_max": np.array([x.velocity for x in limits], dtype=float),
+        "tau_max": np.array([x.effort for x in limits], dtype=float),
+    }
 
 
 def joint_limits(tree: Tree) -> dict[str, np.ndarray]:
@@ -108,7 +110,7 @@ def set_limits(tree: Tree, cs: CoordinateSet) -> dict[str, np.ndarray]:
     motors = dict(zip(act.motors, act.motor_limits or [Limits()] * len(act.motors)))
     _, _, independent = reduction_map(tree)
     rows = []
-    for i, name in enumerate(cs.names):
+    for name in cs.names:
         if name in motors:
             rows.append(motors[name])
         else:
@@ -165,6 +167,8 @@ def manifest_entry(tree: Tree, coordinates: list[CoordinateSet]) -> dict:
     out = {}
     for cs in coordinates:
         lim = set_limits(tree, cs)
-        out[cs.kind] = {"names": list(cs.names),
-                        **{k: [None if math.isinf(v) else float(v) for v in lim[k]] for k in KEYS}}
+        out[cs.kind] = {
+            "names": list(cs.names),
+            **{k: [None if math.isinf(v) else float(v) for v in lim[k]] for k in KEYS},
+        }
     return out

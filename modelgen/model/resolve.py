@@ -42,15 +42,28 @@ def build_model(spec: s.RobotSpec) -> tuple[Tree, Symbols]:
         if joint.type != "fixed":
             coordinate = len(names)
             names.append(joint.name)
-        b = Body(len(bodies), joint.child, index[joint.parent], r.joint(joint), coordinate,
-                 r.inertia(spec.links.get(joint.child)))
+        b = Body(
+            len(bodies),
+            joint.child,
+            index[joint.parent],
+            r.joint(joint),
+            coordinate,
+            r.inertia(spec.links.get(joint.child)),
+        )
         index[joint.child] = b.index
         bodies.append(b)
     frames = {b.name: m.Frame(b.name, b.name, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)) for b in bodies}
     frames.update({f.name: m.Frame(f.name, f.parent, r.values(f.xyz), r.values(f.rpy)) for f in spec.frames})
     couplings = tuple(m.Coupling(c.joint, c.master, c.ratio, c.offset) for c in spec.couplings)
-    tree = Tree(tuple(bodies), tuple(names), frames, r.values(spec.gravity), tuple(spec.parameters), couplings,
-                r.actuation(spec.actuation))
+    tree = Tree(
+        tuple(bodies),
+        tuple(names),
+        frames,
+        r.values(spec.gravity),
+        tuple(spec.parameters),
+        couplings,
+        r.actuation(spec.actuation),
+    )
     return tree, sym
 
 
@@ -81,12 +94,25 @@ class _Resolver:
 
     def joint(self, j: s.Joint) -> m.Joint:
         tr = m.Transmission(j.transmission.kind, tuple((k, self.value(v)) for k, v in j.transmission.values))
-        return m.Joint(j.name, j.type, self.values(j.xyz), self.values(j.rpy), tuple(j.axis), self.friction(j.friction),
-                       tr, self.value(j.armature), self.limits(j.limits))
+        return m.Joint(
+            j.name,
+            j.type,
+            self.values(j.xyz),
+            self.values(j.rpy),
+            tuple(j.axis),
+            self.friction(j.friction),
+            tr,
+            self.value(j.armature),
+            self.limits(j.limits),
+        )
 
     def actuation(self, a: s.Actuation | None) -> m.Actuation | None:
         if a is None:
             return None
-        return m.Actuation(tuple(a.joints), tuple(tuple(row) for row in a.matrix), tuple(a.motors),
-                           tuple(self.friction(f) for f in a.motor_friction),
-                           tuple(self.limits(x) for x in a.motor_limits))
+        return m.Actuation(
+            tuple(a.joints),
+            tuple(tuple(row) for row in a.matrix),
+            tuple(a.motors),
+            tuple(self.friction(f) for f in a.motor_friction),
+            tuple(self.limits(x) for x in a.motor_limits),
+        )

@@ -79,8 +79,11 @@ def check_spec(r: Reader, spec: RobotSpec) -> list[str]:
     _check_actuation(r, spec)
     for i, name in enumerate(spec.kinematic_parameters):
         if name not in spec.parameters:
-            r.fail(f"kinematic_parameters[{i}]", name,
-                   f"not a parameter{did_you_mean(name, spec.parameters)}; declare it under 'parameters'")
+            r.fail(
+                f"kinematic_parameters[{i}]",
+                name,
+                f"not a parameter{did_you_mean(name, spec.parameters)}; declare it under 'parameters'",
+            )
         if name in spec.kinematic_parameters[:i]:
             r.fail(f"kinematic_parameters[{i}]", name, "listed twice")
     return warnings
@@ -94,14 +97,18 @@ def _check_moves_mass(r: Reader, spec: RobotSpec, env) -> None:
         children.setdefault(j.parent, []).append(j.child)
     massive: dict[str, bool] = {}
     for j in reversed(spec.joints):  # parents first in the list: children are decided before parents
-        massive[j.child] = spec.links.get(j.child) is not None or any(massive.get(c, False)
-                                                                      for c in children.get(j.child, ()))
+        massive[j.child] = spec.links.get(j.child) is not None or any(
+            massive.get(c, False) for c in children.get(j.child, ())
+        )
     for i, j in enumerate(spec.joints):
         if j.type != "fixed" and not massive[j.child] and not evaluate(j.armature, env) > 0:
             where = f"URDF joint '{j.name}'" if spec.urdf is not None else f"joint '{j.name}'"
-            r.fail(f"joints[{i}]" if spec.urdf is None else "urdf", j.name if spec.urdf is None else spec.urdf,
-                   f"{where} moves no mass (no link below it has an inertial with mass > 0, and it has no "
-                   "armature): M(q) would be singular; give a link below it an inertial")
+            r.fail(
+                f"joints[{i}]" if spec.urdf is None else "urdf",
+                j.name if spec.urdf is None else spec.urdf,
+                f"{where} moves no mass (no link below it has an inertial with mass > 0, and it has no "
+                "armature): M(q) would be singular; give a link below it an inertial",
+            )
 
 
 def with_default_tip(spec: RobotSpec) -> RobotSpec:
@@ -186,8 +193,12 @@ def _check_kernel_names(r: Reader, spec: RobotSpec) -> None:
     for frame, path in where.items():
         for kernel in sorted(frame_kernel_names(frame)):
             if kernel in owner and owner[kernel] != frame:
-                r.fail(path, frame, f"its kernel {kernel} would have the same name as one of frame "
-                       f"'{owner[kernel]}'; rename one of them")
+                r.fail(
+                    path,
+                    frame,
+                    f"its kernel {kernel} would have the same name as one of frame "
+                    f"'{owner[kernel]}'; rename one of them",
+                )
             owner[kernel] = frame
 
 
@@ -203,8 +214,12 @@ def _check_inertial(r: Reader, p: str, inertial, env) -> None:
         r.fail(f"{p}.inertia", shown, f"inertia must be positive definite (smallest eigenvalue {eig[0]:.3g})")
     tol = 1e-12 + 1e-9 * eig[-1]
     if eig[0] + eig[1] < eig[2] - tol:
-        r.fail(f"{p}.inertia", shown, "principal moments violate the triangle inequality "
-               f"({eig[0]:.3g} + {eig[1]:.3g} < {eig[2]:.3g}): no mass distribution has them")
+        r.fail(
+            f"{p}.inertia",
+            shown,
+            "principal moments violate the triangle inequality "
+            f"({eig[0]:.3g} + {eig[1]:.3g} < {eig[2]:.3g}): no mass distribution has them",
+        )
 
 
 def _check_couplings(r: Reader, spec: RobotSpec) -> None:
@@ -215,8 +230,11 @@ def _check_couplings(r: Reader, spec: RobotSpec) -> None:
         for key in ("joint", "master"):
             name = getattr(c, key)
             if name not in moving:
-                hint = " (a fixed joint cannot be coupled)" if any(j.name == name for j in spec.joints) else \
-                    did_you_mean(name, moving)
+                hint = (
+                    " (a fixed joint cannot be coupled)"
+                    if any(j.name == name for j in spec.joints)
+                    else did_you_mean(name, moving)
+                )
                 r.fail(f"{p}.{key}", name, f"unknown moving joint{hint}")
         if c.joint == c.master:
             r.fail(f"{p}.master", c.master, "a joint cannot be coupled to itself")
@@ -227,8 +245,11 @@ def _check_couplings(r: Reader, spec: RobotSpec) -> None:
         coupled[c.joint] = i
     for i, c in enumerate(spec.couplings):
         if c.master in coupled:
-            r.fail(f"couplings[{i}].master", c.master,
-                   f"the master is itself coupled (couplings[{coupled[c.master]}]); couple to an independent joint")
+            r.fail(
+                f"couplings[{i}].master",
+                c.master,
+                f"the master is itself coupled (couplings[{coupled[c.master]}]); couple to an independent joint",
+            )
 
 
 def _check_actuation(r: Reader, spec: RobotSpec) -> None:
@@ -239,12 +260,19 @@ def _check_actuation(r: Reader, spec: RobotSpec) -> None:
     for i, name in enumerate(a.joints):
         if name not in independent:
             coupled = any(c.joint == name for c in spec.couplings)
-            reason = "is coupled; actuate its master" if coupled else f"unknown independent joint{did_you_mean(name, independent)}"
+            reason = (
+                "is coupled; actuate its master"
+                if coupled
+                else f"unknown independent joint{did_you_mean(name, independent)}"
+            )
             r.fail(f"actuation.joints[{i}]", name, reason)
         if name in a.joints[:i]:
             r.fail(f"actuation.joints[{i}]", name, "listed twice")
     matrix = np.array(a.matrix, dtype=float)
     s = np.linalg.svd(matrix, compute_uv=False)
     if s[-1] <= 1e-12 * max(s[0], 1.0):
-        r.fail("actuation.matrix", [list(row) for row in a.matrix],
-               f"actuation matrix is singular (singular values {', '.join(f'{x:.3g}' for x in s)})")
+        r.fail(
+            "actuation.matrix",
+            [list(row) for row in a.matrix],
+            f"actuation matrix is singular (singular values {', '.join(f'{x:.3g}' for x in s)})",
+        )

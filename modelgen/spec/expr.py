@@ -15,8 +15,8 @@ from __future__ import annotations
 import ast
 import math
 import operator
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence, Union
 
 MAX_TEXT = 500  # characters of one formula
 MAX_NODES = 200  # syntax-tree nodes of one formula
@@ -25,8 +25,13 @@ MAX_DEPTH = 24  # nesting depth of one formula's syntax tree
 FUNCTIONS = ("sin", "cos", "tan", "sqrt")
 CONSTANTS = {"pi": math.pi}
 
-_BINARY: dict[type, Callable] = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-                                 ast.Div: operator.truediv, ast.Pow: operator.pow}
+_BINARY: dict[type, Callable] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
 _UNARY: dict[type, Callable] = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 _SYMBOLS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
 
@@ -55,13 +60,13 @@ class Expr:
         return _eval(self._tree, env)
 
 
-Value = Union[float, Expr]
+Value = float | Expr
 
 
 def _call(fname: str, x):
     if isinstance(x, (int, float)):
         return getattr(math, fname)(x)
-    return x ** 0.5 if fname == "sqrt" else getattr(x, fname)()
+    return x**0.5 if fname == "sqrt" else getattr(x, fname)()
 
 
 def _eval(node: ast.AST, env: Mapping[str, object]):
@@ -99,8 +104,10 @@ def _check(tree: ast.Expression, known: Mapping[str, float]) -> list[str]:
             continue
         if isinstance(node, ast.BinOp):
             if type(node.op) not in _BINARY:
-                raise ValueError(f"the operator '{type(node.op).__name__}' is not allowed in a formula "
-                                 f"(only {' '.join(_SYMBOLS.values())})")
+                raise ValueError(
+                    f"the operator '{type(node.op).__name__}' is not allowed in a formula "
+                    f"(only {' '.join(_SYMBOLS.values())})"
+                )
             continue
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             continue
@@ -130,11 +137,14 @@ def _check(tree: ast.Expression, known: Mapping[str, float]) -> list[str]:
             elif node.id not in CONSTANTS:
                 if node.id not in known:
                     from modelgen.errors import did_you_mean
+
                     raise ValueError(f"unknown parameter '{node.id}'{did_you_mean(node.id, known)}")
                 names.append(node.id)
             continue
-        raise ValueError(f"'{type(node).__name__}' is not allowed in a formula "
-                         f"(numbers, parameters, + - * / **, {', '.join(FUNCTIONS)}, pi)")
+        raise ValueError(
+            f"'{type(node).__name__}' is not allowed in a formula "
+            f"(numbers, parameters, + - * / **, {', '.join(FUNCTIONS)}, pi)"
+        )
     return names
 
 
@@ -177,8 +187,9 @@ def value_at(tree: ast.AST, env: Mapping[str, float], where: str) -> float:
     return _finite(value, where)
 
 
-def parse_expr(text: str, known: Mapping[str, float],
-               parameter_sets: Sequence[tuple[str, Mapping[str, float]]] = ()) -> Value:
+def parse_expr(
+    text: str, known: Mapping[str, float], parameter_sets: Sequence[tuple[str, Mapping[str, float]]] = ()
+) -> Value:
     """Parse and check ``text``; raise ValueError with a reason when it is not a valid formula.
 
     Parameters

@@ -9,16 +9,65 @@ from pathlib import Path
 from modelgen.spec.checks import check_spec, with_default_tip
 from modelgen.spec.expr import Value
 from modelgen.spec.reader import Reader
-from modelgen.spec.types import (JOINT_TYPES, TRANSMISSIONS, Actuation, Coupling, Friction, Frame,
-                                 Inertial, Joint, Limits, RobotSpec, Transmission)
+from modelgen.spec.types import (
+    JOINT_TYPES,
+    TRANSMISSIONS,
+    Actuation,
+    Coupling,
+    Frame,
+    Friction,
+    Inertial,
+    Joint,
+    Limits,
+    RobotSpec,
+    Transmission,
+)
 from modelgen.spec.yaml_lines import load_yaml_with_lines
 
-TOP_KEYS = ("name", "description", "parameters", "parameter_sets", "gravity", "base", "joints", "frames", "couplings",
-            "actuation", "kinematic_parameters", "urdf", "tip", "tips")
-URDF_KEYS = ("name", "description", "parameters", "parameter_sets", "gravity", "base", "tip", "tips", "urdf", "frames",
-             "couplings", "actuation", "kinematic_parameters")
-JOINT_KEYS = ("name", "type", "parent", "child", "origin", "axis", "inertial", "friction",
-              "transmission", "armature", "limits")
+TOP_KEYS = (
+    "name",
+    "description",
+    "parameters",
+    "parameter_sets",
+    "gravity",
+    "base",
+    "joints",
+    "frames",
+    "couplings",
+    "actuation",
+    "kinematic_parameters",
+    "urdf",
+    "tip",
+    "tips",
+)
+URDF_KEYS = (
+    "name",
+    "description",
+    "parameters",
+    "parameter_sets",
+    "gravity",
+    "base",
+    "tip",
+    "tips",
+    "urdf",
+    "frames",
+    "couplings",
+    "actuation",
+    "kinematic_parameters",
+)
+JOINT_KEYS = (
+    "name",
+    "type",
+    "parent",
+    "child",
+    "origin",
+    "axis",
+    "inertial",
+    "friction",
+    "transmission",
+    "armature",
+    "limits",
+)
 LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
 TRANSMISSION_KEYS = {
     "rigid": ("type",),
@@ -66,6 +115,7 @@ def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
     gravity = r.vector(data.get("gravity", [0.0, 0.0, -9.81]), "gravity", 3)
     if is_urdf:
         from modelgen.spec.urdf import load_urdf_chain
+
         for key in ("base", "tip"):
             if key in data:
                 r.name(data[key], key)
@@ -77,18 +127,32 @@ def load_spec(path: str | Path, shown: str | None = None) -> RobotSpec:
     frames = _frames(r, data.get("frames", []))
     for i, f in enumerate(frames if is_urdf else ()):
         if f.name == "tip":
-            r.fail(f"frames[{i}].name", f.name, f"in a URDF spec the frame 'tip' is the tip link "
-                   f"'{base_spec.tip}'; name this frame differently")
+            r.fail(
+                f"frames[{i}].name",
+                f.name,
+                f"in a URDF spec the frame 'tip' is the tip link '{base_spec.tip}'; name this frame differently",
+            )
     spec = RobotSpec(
-        name=name, source=shown, sha256=sha, parameters=r.params, gravity=gravity, base=base,
-        links=links, joints=joints, frames=frames,
+        name=name,
+        source=shown,
+        sha256=sha,
+        parameters=r.params,
+        gravity=gravity,
+        base=base,
+        links=links,
+        joints=joints,
+        frames=frames,
         couplings=_couplings(r, data.get("couplings", [])) + (base_spec.couplings if is_urdf else ()),
         actuation=_actuation(r, data["actuation"]) if "actuation" in data else None,
-        kinematic_parameters=tuple(r.identifier(x, f"kinematic_parameters[{i}]") for i, x in
-                                   enumerate(r.sequence(data.get("kinematic_parameters", []), "kinematic_parameters"))),
+        kinematic_parameters=tuple(
+            r.identifier(x, f"kinematic_parameters[{i}]")
+            for i, x in enumerate(r.sequence(data.get("kinematic_parameters", []), "kinematic_parameters"))
+        ),
         description=r.text(data.get("description", ""), "description"),
-        urdf=data.get("urdf"), urdf_base=data.get("base") if is_urdf else None,
-        urdf_tip=base_spec.tip if is_urdf else None, urdf_tips=base_spec.tips if is_urdf else (),
+        urdf=data.get("urdf"),
+        urdf_base=data.get("base") if is_urdf else None,
+        urdf_tip=base_spec.tip if is_urdf else None,
+        urdf_tips=base_spec.tips if is_urdf else (),
         parameter_sets=parameter_sets,
     )
     warnings = check_spec(r, spec)
@@ -115,9 +179,10 @@ def _parameter_sets(r: Reader, data) -> dict[str, dict[str, float]]:
         r.identifier(set_name, path)
         if not isinstance(values, dict):
             r.fail(path, values, "expected a mapping parameter: value")
-        for key, val in values.items():
+        for key in values:
             if key not in r.params:
                 from modelgen.errors import did_you_mean
+
                 r.fail(f"{path}.{key}", None, f"unknown parameter '{key}'{did_you_mean(key, r.params)}")
         out[set_name] = {**r.params, **{k: r.number(v, f"{path}.{k}") for k, v in values.items()}}
     return out
@@ -125,17 +190,23 @@ def _parameter_sets(r: Reader, data) -> dict[str, dict[str, float]]:
 
 def _origin(r: Reader, data, path: str) -> tuple[tuple[Value, ...], tuple[Value, ...]]:
     r.mapping(data, path, ("xyz", "rpy"))
-    return (r.vector(data.get("xyz", [0, 0, 0]), f"{path}.xyz", 3),
-            r.vector(data.get("rpy", [0, 0, 0]), f"{path}.rpy", 3))
+    return (
+        r.vector(data.get("xyz", [0, 0, 0]), f"{path}.xyz", 3),
+        r.vector(data.get("rpy", [0, 0, 0]), f"{path}.rpy", 3),
+    )
 
 
 def _inertial(r: Reader, data, path: str) -> Inertial:
     r.mapping(data, path, ("mass", "com", "inertia"), ("mass", "inertia"))
-    inertia = r.mapping(data["inertia"], f"{path}.inertia", ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"),
-                        ("ixx", "iyy", "izz"))
+    inertia = r.mapping(
+        data["inertia"], f"{path}.inertia", ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"), ("ixx", "iyy", "izz")
+    )
     six = tuple(r.value(inertia.get(k, 0.0), f"{path}.inertia.{k}") for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"))
-    return Inertial(mass=r.value(data["mass"], f"{path}.mass"),
-                    com=r.vector(data.get("com", [0, 0, 0]), f"{path}.com", 3), inertia=six)
+    return Inertial(
+        mass=r.value(data["mass"], f"{path}.mass"),
+        com=r.vector(data.get("com", [0, 0, 0]), f"{path}.com", 3),
+        inertia=six,
+    )
 
 
 def _friction(r: Reader, data, path: str) -> Friction:
@@ -144,8 +215,12 @@ def _friction(r: Reader, data, path: str) -> Friction:
 
 
 def _transmission(r: Reader, data, path: str) -> Transmission:
-    r.mapping(data, path, ("type", "stiffness", "motor_inertia", "motor_damping", "pretension", "backlash",
-                           "friction"), ("type",))
+    r.mapping(
+        data,
+        path,
+        ("type", "stiffness", "motor_inertia", "motor_damping", "pretension", "backlash", "friction"),
+        ("type",),
+    )
     kind = data["type"]
     if kind not in TRANSMISSIONS:
         r.fail(f"{path}.type", kind, f"expected one of {', '.join(TRANSMISSIONS)}")
@@ -178,13 +253,23 @@ def _joints(r: Reader, data, base: str) -> tuple[tuple[Joint, ...], dict]:
         if child in links:
             r.fail(f"{p}.child", child, "duplicate link name")
         links[child] = _inertial(r, jd["inertial"], f"{p}.inertial") if "inertial" in jd else None
-        joints.append(Joint(
-            name=name, type=jtype, parent=parent, child=child, xyz=xyz, rpy=rpy, axis=axis,
-            friction=_friction(r, jd.get("friction", {}), f"{p}.friction"),
-            transmission=_transmission(r, jd["transmission"], f"{p}.transmission") if "transmission" in jd else Transmission(),
-            armature=r.value(jd.get("armature", 0.0), f"{p}.armature"),
-            limits=_limits(r, jd["limits"], f"{p}.limits", jtype) if "limits" in jd else Limits(),
-        ))
+        joints.append(
+            Joint(
+                name=name,
+                type=jtype,
+                parent=parent,
+                child=child,
+                xyz=xyz,
+                rpy=rpy,
+                axis=axis,
+                friction=_friction(r, jd.get("friction", {}), f"{p}.friction"),
+                transmission=_transmission(r, jd["transmission"], f"{p}.transmission")
+                if "transmission" in jd
+                else Transmission(),
+                armature=r.value(jd.get("armature", 0.0), f"{p}.armature"),
+                limits=_limits(r, jd["limits"], f"{p}.limits", jtype) if "limits" in jd else Limits(),
+            )
+        )
         previous_child = child
     return tuple(joints), links
 
@@ -199,8 +284,11 @@ def _limits(r: Reader, data, path: str, jtype: str = "revolute") -> Limits:
     for key, v in data.items():
         value = r.value(v, f"{path}.{key}")
         if not isinstance(value, float):
-            r.fail(f"{path}.{key}", v, "limits are package constants: a number or a formula without "
-                   "parameters (e.g. -pi/2)")
+            r.fail(
+                f"{path}.{key}",
+                v,
+                "limits are package constants: a number or a formula without parameters (e.g. -pi/2)",
+            )
         if key in ("velocity", "effort") and not value > 0:
             r.fail(f"{path}.{key}", value, "must be > 0 (leave it out for no limit)")
         got[key] = value
@@ -214,9 +302,14 @@ def _frames(r: Reader, data) -> tuple[Frame, ...]:
     for i, fd in enumerate(r.sequence(data, "frames")):
         p = f"frames[{i}]"
         r.mapping(fd, p, ("name", "parent", "xyz", "rpy"), ("name", "parent"))
-        out.append(Frame(name=r.name(fd["name"], f"{p}.name"), parent=r.name(fd["parent"], f"{p}.parent"),
-                         xyz=r.vector(fd.get("xyz", [0, 0, 0]), f"{p}.xyz", 3),
-                         rpy=r.vector(fd.get("rpy", [0, 0, 0]), f"{p}.rpy", 3)))
+        out.append(
+            Frame(
+                name=r.name(fd["name"], f"{p}.name"),
+                parent=r.name(fd["parent"], f"{p}.parent"),
+                xyz=r.vector(fd.get("xyz", [0, 0, 0]), f"{p}.xyz", 3),
+                rpy=r.vector(fd.get("rpy", [0, 0, 0]), f"{p}.rpy", 3),
+            )
+        )
     return tuple(out)
 
 
@@ -225,21 +318,30 @@ def _couplings(r: Reader, data) -> tuple[Coupling, ...]:
     for i, cd in enumerate(r.sequence(data, "couplings")):
         p = f"couplings[{i}]"
         r.mapping(cd, p, ("joint", "master", "ratio", "offset"), ("joint", "master"))
-        out.append(Coupling(joint=r.name(cd["joint"], f"{p}.joint"), master=r.name(cd["master"], f"{p}.master"),
-                            ratio=r.number(cd.get("ratio", 1.0), f"{p}.ratio"),
-                            offset=r.number(cd.get("offset", 0.0), f"{p}.offset")))
+        out.append(
+            Coupling(
+                joint=r.name(cd["joint"], f"{p}.joint"),
+                master=r.name(cd["master"], f"{p}.master"),
+                ratio=r.number(cd.get("ratio", 1.0), f"{p}.ratio"),
+                offset=r.number(cd.get("offset", 0.0), f"{p}.offset"),
+            )
+        )
     return tuple(out)
 
 
 def _actuation(r: Reader, data) -> Actuation:
     r.mapping(data, "actuation", ("joints", "matrix", "motors", "friction", "limits"), ("joints", "matrix"))
-    joints = tuple(r.name(j, f"actuation.joints[{i}]") for i, j in enumerate(r.sequence(data["joints"], "actuation.joints")))
+    joints = tuple(
+        r.name(j, f"actuation.joints[{i}]") for i, j in enumerate(r.sequence(data["joints"], "actuation.joints"))
+    )
     n = len(joints)
     if n == 0:
         r.fail("actuation.joints", [], "expected at least one actuated joint (or leave 'actuation' out)")
     matrix = r.matrix(data["matrix"], "actuation.matrix", n, n)
-    motors = tuple(r.identifier(m, f"actuation.motors[{i}]") for i, m in
-                   enumerate(r.sequence(data.get("motors", [f"motor{k + 1}" for k in range(n)]), "actuation.motors")))
+    motors = tuple(
+        r.identifier(m, f"actuation.motors[{i}]")
+        for i, m in enumerate(r.sequence(data.get("motors", [f"motor{k + 1}" for k in range(n)]), "actuation.motors"))
+    )
     if len(motors) != n:
         r.fail("actuation.motors", list(motors), f"expected {n} motor names, one per actuated joint")
     for i, m in enumerate(motors):

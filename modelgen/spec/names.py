@@ -111,8 +111,7 @@ def model_name_problem(name: object) -> str | None:
     str or None
         The reason, or None when ``name`` is valid.
     """
-    problem = _identifier_problem(name, _MODEL, "starting with a letter (letters, digits, underscore)",
-                                  MAX_MODEL_NAME)
+    problem = _identifier_problem(name, _MODEL, "starting with a letter (letters, digits, underscore)", MAX_MODEL_NAME)
     if problem is None and "__" in name:
         return "a double underscore is reserved (C identifiers)"
     return problem
@@ -131,8 +130,9 @@ def parameter_name_problem(name: object) -> str | None:
     str or None
         The reason, or None when ``name`` is valid.
     """
-    problem = _identifier_problem(name, _ASCII_IDENTIFIER, "(letters, digits, underscore; not starting with a digit)",
-                                  MAX_NAME)
+    problem = _identifier_problem(
+        name, _ASCII_IDENTIFIER, "(letters, digits, underscore; not starting with a digit)", MAX_NAME
+    )
     if problem is None and name in RESERVED_PARAMETERS:
         return f"'{name}' is reserved; choose another name"
     if problem is None and name.startswith("__"):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from modelgen.errors import SpecError, short, did_you_mean
+from modelgen.errors import SpecError, did_you_mean, short
 from modelgen.spec import names
 from modelgen.spec.expr import Value, parse_expr
 from modelgen.spec.yaml_lines import LineMap
@@ -74,8 +74,11 @@ class Reader:
             self.fail(path, data, f"expected a mapping with keys {', '.join(allowed)}")
         for key in data:
             if key not in allowed:
-                self.fail(_join(path, key), None, f"unknown key '{short(key)}'{did_you_mean(str(key), allowed)}; "
-                          f"allowed: {', '.join(allowed)}")
+                self.fail(
+                    _join(path, key),
+                    None,
+                    f"unknown key '{short(key)}'{did_you_mean(str(key), allowed)}; allowed: {', '.join(allowed)}",
+                )
         for key in required:
             if key not in data:
                 self.fail(path, None, f"missing required key '{key}'")

@@ -101,10 +101,13 @@ def example_robot_data_dir() -> Path:
         The package example-robot-data is not installed.
     """
     from importlib import metadata
+
     try:
         dist = metadata.distribution("example-robot-data")
     except metadata.PackageNotFoundError:
-        raise FileNotFoundError("the package example-robot-data is not installed (pip install example-robot-data)")
+        raise FileNotFoundError(
+            "the package example-robot-data is not installed (pip install example-robot-data)"
+        ) from None
     return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 
 
@@ -129,7 +132,7 @@ def resolve_urdf(ref: str, spec_path: Path) -> Path:
         ``ref`` names example-robot-data, which is not installed.
     """
     if ref.startswith(SCHEME):
-        return example_robot_data_dir() / ref[len(SCHEME):]
+        return example_robot_data_dir() / ref[len(SCHEME) :]
     return (spec_path.parent / ref).resolve()
 
 
@@ -214,8 +217,13 @@ def load_urdf_chain(r: Reader, data: dict, spec_path: Path) -> UrdfChain:
     if not tips:  # the whole tree below base moves
         on_chain = {j.name for j in ordered}
     default_tip = tips[0][1] if tips else _deepest_leaf(base, ordered, children)
-    where = (f"the chain {base} → {tips[0][1]}" if len(tips) == 1 else
-             f"the chains {base} → {_listing([t for _, t in tips])}" if tips else f"the tree below {base}")
+    where = (
+        f"the chain {base} → {tips[0][1]}"
+        if len(tips) == 1
+        else f"the chains {base} → {_listing([t for _, t in tips])}"
+        if tips
+        else f"the tree below {base}"
+    )
 
     out_joints, couplings, out_links = [], [], {base: links[base][1]}
     for j in ordered:
@@ -230,18 +238,33 @@ def load_urdf_chain(r: Reader, data: dict, spec_path: Path) -> UrdfChain:
         elif j.name in on_chain and j.type in MOVING:
             out_joints.append(_moving(j))
         elif j.name in on_chain and j.type != "fixed":
-            u.fail(j.el, f"{j.path}@type", j.type, f"a {j.type} joint on {where} is not supported "
-                   "(only revolute, continuous, prismatic and fixed); choose a base or tips that avoid it")
+            u.fail(
+                j.el,
+                f"{j.path}@type",
+                j.type,
+                f"a {j.type} joint on {where} is not supported "
+                "(only revolute, continuous, prismatic and fixed); choose a base or tips that avoid it",
+            )
         else:
             out_joints.append(_locked(j, 0.0))
     if "tip" in out_links and default_tip != "tip":
         key = tips[0][0] if tips else "urdf"
-        r.fail(key, tips[0][1] if tips else ref, f"{path.name} has a link named 'tip' below '{base}' that is not "
-               f"the {'first tip' if tips else 'deepest leaf'} ('{_cut(default_tip)}'), but the frame 'tip' is "
-               "that one; name the link 'tip' first in 'tips' (or as 'tip')")
+        r.fail(
+            key,
+            tips[0][1] if tips else ref,
+            f"{path.name} has a link named 'tip' below '{base}' that is not "
+            f"the {'first tip' if tips else 'deepest leaf'} ('{_cut(default_tip)}'), but the frame 'tip' is "
+            "that one; name the link 'tip' first in 'tips' (or as 'tip')",
+        )
     _check_yaml_couplings(r, data, u, joints, couplings)
-    return UrdfChain(base=base, joints=tuple(out_joints), links=out_links, couplings=tuple(couplings),
-                     tips=tuple(t for _, t in tips), tip=default_tip)
+    return UrdfChain(
+        base=base,
+        joints=tuple(out_joints),
+        links=out_links,
+        couplings=tuple(couplings),
+        tips=tuple(t for _, t in tips),
+        tip=default_tip,
+    )
 
 
 def _tip_keys(r: Reader, data: dict, file: str, links: dict) -> list[tuple[str, str]]:
@@ -351,8 +374,12 @@ def _joints(u: _File, root: Element, links: dict) -> dict[str, _Joint]:
             u.fail(el, f"{p}@name", name, f"duplicate joint name (first at line {joints[name].el.line})")
         jtype = el.get("type")
         if jtype not in URDF_TYPES:
-            u.fail(el, f"{p}@type", jtype, f"unknown joint type{_hint(jtype or '', URDF_TYPES)}; expected one of "
-                   f"{', '.join(URDF_TYPES)}")
+            u.fail(
+                el,
+                f"{p}@type",
+                jtype,
+                f"unknown joint type{_hint(jtype or '', URDF_TYPES)}; expected one of {', '.join(URDF_TYPES)}",
+            )
         ends = []
         for end in ("parent", "child"):
             e = u.one(el, end, p, required=True)
@@ -383,13 +410,28 @@ def _joints(u: _File, root: Element, links: dict) -> dict[str, _Joint]:
         if m is not None:
             if jtype not in MOVING + ("fixed",):
                 u.fail(m, f"{p}.mimic", None, f"a {jtype} joint cannot mimic another joint")
-            mimic = (u.name(m, "joint", f"{p}.mimic"), u.numbers(m, "multiplier", f"{p}.mimic", 1, (1.0,))[0],
-                     u.numbers(m, "offset", f"{p}.mimic", 1, (0.0,))[0], m)
+            mimic = (
+                u.name(m, "joint", f"{p}.mimic"),
+                u.numbers(m, "multiplier", f"{p}.mimic", 1, (1.0,))[0],
+                u.numbers(m, "offset", f"{p}.mimic", 1, (0.0,))[0],
+                m,
+            )
             if jtype == "fixed":  # a fixed joint has no coordinate to couple (reduced URDFs keep the tag)
                 mimic = None
-        joints[name] = _Joint(el, p, name, jtype, ends[0], ends[1], xyz, rpy,
-                              tuple(np.asarray(axis) / norm) if norm >= AXIS_MIN_NORM else axis, friction, mimic,
-                              limits)
+        joints[name] = _Joint(
+            el,
+            p,
+            name,
+            jtype,
+            ends[0],
+            ends[1],
+            xyz,
+            rpy,
+            tuple(np.asarray(axis) / norm) if norm >= AXIS_MIN_NORM else axis,
+            friction,
+            mimic,
+            limits,
+        )
     return joints
 
 
@@ -412,8 +454,12 @@ def _limits(u: _File, el: Element, jtype: str, p: str) -> Limits:
         u.fail(el, f"{p}@lower", lower, f"the lower limit is above the upper one ({upper})")
     if jtype == "continuous" or (lower is not None and lower == upper):
         lower = upper = None
-    return Limits(lower=-math.inf if lower is None else lower, upper=math.inf if upper is None else upper,
-                  velocity=got["velocity"] or math.inf, effort=got["effort"] or math.inf)
+    return Limits(
+        lower=-math.inf if lower is None else lower,
+        upper=math.inf if upper is None else upper,
+        velocity=got["velocity"] or math.inf,
+        effort=got["effort"] or math.inf,
+    )
 
 
 def _child_of(u: _File, joints: dict[str, _Joint]) -> dict[str, _Joint]:
@@ -421,8 +467,13 @@ def _child_of(u: _File, joints: dict[str, _Joint]) -> dict[str, _Joint]:
     for j in joints.values():
         if j.child in child_of:
             first = child_of[j.child]
-            u.fail(j.el, f"{j.path}.child@link", j.child, f"link '{_cut(j.child)}' is already the child of joint "
-                   f"'{_cut(first.name)}' (line {first.el.line}); a link has one parent joint")
+            u.fail(
+                j.el,
+                f"{j.path}.child@link",
+                j.child,
+                f"link '{_cut(j.child)}' is already the child of joint "
+                f"'{_cut(first.name)}' (line {first.el.line}); a link has one parent joint",
+            )
         child_of[j.child] = j
     return child_of
 
@@ -437,7 +488,7 @@ def _check_acyclic(u: _File, child_of: dict[str, _Joint], links: dict) -> None:
             walk.append(node)
             node = child_of[node].parent
         if state.get(node) == 1:
-            loop = [child_of[link] for link in reversed(walk[walk.index(node):])]
+            loop = [child_of[link] for link in reversed(walk[walk.index(node) :])]
             first = min(loop, key=lambda j: j.el.line)
             text = _listing([f"{j.name} ({j.parent} → {j.child})" for j in loop], " → ")
             u.fail(first.el, first.path, None, f"the joints form a cycle: {text}")
@@ -461,14 +512,20 @@ def _resolve_mimics(u: _File, joints: dict[str, _Joint]) -> dict[str, tuple[str,
             if master not in joints:
                 u.fail(m_el, where, master, f"unknown joint{_hint(master, joints)}")
             if master == node.name or master in on_path:
-                loop = (path + [node])[[n.name for n in path + [node]].index(master):]
+                loop = (path + [node])[[n.name for n in path + [node]].index(master) :]
                 first = min(loop, key=lambda n: n.mimic[3].line)
                 text = _listing([n.name for n in loop] + [master], " → ")
-                u.fail(first.mimic[3], f"{first.path}.mimic@joint", first.mimic[0],
-                       f"mimic joints form a cycle: {text}")
+                u.fail(
+                    first.mimic[3], f"{first.path}.mimic@joint", first.mimic[0], f"mimic joints form a cycle: {text}"
+                )
             if joints[master].type in ("floating", "planar"):
-                u.fail(m_el, where, master, f"the master is a {joints[master].type} joint; only revolute, "
-                       "continuous, prismatic (or fixed: q = 0) joints can be mimicked")
+                u.fail(
+                    m_el,
+                    where,
+                    master,
+                    f"the master is a {joints[master].type} joint; only revolute, "
+                    "continuous, prismatic (or fixed: q = 0) joints can be mimicked",
+                )
             path.append(node)
             on_path.add(node.name)
             node = joints[master]
@@ -491,19 +548,39 @@ def _check_yaml_couplings(r: Reader, data: dict, u: _File, joints: dict[str, _Jo
         name, master = cd.get("joint"), cd.get("master")
         if isinstance(name, str) and name in mimics:
             m_el = joints[name].mimic[3]
-            r.fail(f"couplings[{i}].joint", name, f"already coupled by its <mimic> in {u.shown}:{m_el.line}; "
-                   "keep one of the two")
+            r.fail(
+                f"couplings[{i}].joint",
+                name,
+                f"already coupled by its <mimic> in {u.shown}:{m_el.line}; keep one of the two",
+            )
         if isinstance(name, str) and name in masters:
-            r.fail(f"couplings[{i}].joint", name, "is the master of URDF mimic joints "
-                   f"({_listing([c.joint for c in couplings if c.master == name])}); couplings cannot chain")
+            r.fail(
+                f"couplings[{i}].joint",
+                name,
+                "is the master of URDF mimic joints "
+                f"({_listing([c.joint for c in couplings if c.master == name])}); couplings cannot chain",
+            )
         if isinstance(master, str) and master in mimics:
-            r.fail(f"couplings[{i}].master", master, f"is a URDF mimic joint (it follows '{mimics[master].master}'); "
-                   f"couple to '{mimics[master].master}' instead")
+            r.fail(
+                f"couplings[{i}].master",
+                master,
+                f"is a URDF mimic joint (it follows '{mimics[master].master}'); "
+                f"couple to '{mimics[master].master}' instead",
+            )
 
 
 def _moving(j: _Joint) -> Joint:
-    return Joint(name=j.name, type="revolute" if j.type == "continuous" else j.type, parent=j.parent, child=j.child,
-                 xyz=j.xyz, rpy=j.rpy, axis=tuple(float(a) for a in j.axis), friction=j.friction, limits=j.limits)
+    return Joint(
+        name=j.name,
+        type="revolute" if j.type == "continuous" else j.type,
+        parent=j.parent,
+        child=j.child,
+        xyz=j.xyz,
+        rpy=j.rpy,
+        axis=tuple(float(a) for a in j.axis),
+        friction=j.friction,
+        limits=j.limits,
+    )
 
 
 def _locked(j: _Joint, q: float) -> Joint:
@@ -579,7 +656,7 @@ def _where(tag: str, el: Element, k: int) -> str:
 
 
 def _cut(text: str, n: int = 40) -> str:
-    return text if len(text) <= n else text[:n - 3] + "..."
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
 def _listing(items: list[str], sep: str = ", ", n: int = 8) -> str:

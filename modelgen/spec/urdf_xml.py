@@ -97,6 +97,7 @@ def read_xml(path: Path, shown: str, max_bytes: int = MAX_BYTES, max_elements: i
     SpecError
         ``shown:line <xml>: reason`` for a syntax error, a DTD, non-UTF-8 bytes or a limit.
     """
+
     def fail(line: int | None, reason: str):
         raise SpecError(shown, line, "<xml>", None, reason)
 
@@ -110,8 +111,10 @@ def read_xml(path: Path, shown: str, max_bytes: int = MAX_BYTES, max_elements: i
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        fail(raw.count(b"\n", 0, exc.start) + 1, f"byte 0x{raw[exc.start]:02x} at offset {exc.start} is not "
-             "UTF-8; save the URDF as UTF-8")
+        fail(
+            raw.count(b"\n", 0, exc.start) + 1,
+            f"byte 0x{raw[exc.start]:02x} at offset {exc.start} is not UTF-8; save the URDF as UTF-8",
+        )
     parser = expat.ParserCreate()
     parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
     stack: list[Element] = []
@@ -128,8 +131,11 @@ def read_xml(path: Path, shown: str, max_bytes: int = MAX_BYTES, max_elements: i
         stack.append(el)
 
     def doctype(*_args) -> None:
-        fail(parser.CurrentLineNumber, "a document type declaration (<!DOCTYPE ...>, <!ENTITY ...>) is not "
-             "allowed in a URDF: entities are refused (no expansion, no external files)")
+        fail(
+            parser.CurrentLineNumber,
+            "a document type declaration (<!DOCTYPE ...>, <!ENTITY ...>) is not "
+            "allowed in a URDF: entities are refused (no expansion, no external files)",
+        )
 
     parser.StartElementHandler = start
     parser.EndElementHandler = lambda tag: stack.pop()

@@ -78,15 +78,16 @@ def read_text(path: Path, shown: str, max_bytes: int = MAX_BYTES) -> str:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
-        raise SpecError(shown, line, "", None, f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
-                        f"{exc.start})") from None
+        line = raw[: exc.start].count(b"\n") + 1
+        raise SpecError(
+            shown, line, "", None, f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
+        ) from None
     return text[1:] if text.startswith("\ufeff") else text
 
 
 def _one_line(text: object, limit: int = 120) -> str:
     text = " ".join(str(text).split())
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _yaml_error(exc: yaml.YAMLError, shown: str, text: str) -> SpecError:
@@ -94,7 +95,7 @@ def _yaml_error(exc: yaml.YAMLError, shown: str, text: str) -> SpecError:
     line = mark.line + 1 if mark is not None else None
     if isinstance(exc, yaml.reader.ReaderError):
         char = exc.character if isinstance(exc.character, int) else ord(exc.character)
-        line = text[:exc.position].count("\n") + 1
+        line = text[: exc.position].count("\n") + 1
         reason = f"the character U+{char:04X} is not allowed in YAML"
     else:
         reason = _one_line(getattr(exc, "problem", None) or exc)
@@ -109,8 +110,9 @@ def _check_shape(text: str, shown: str) -> None:
             if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
                 depth += 1
                 if depth > MAX_DEPTH:
-                    raise SpecError(shown, event.start_mark.line + 1, "", None,
-                                    f"YAML nested more than {MAX_DEPTH} levels deep")
+                    raise SpecError(
+                        shown, event.start_mark.line + 1, "", None, f"YAML nested more than {MAX_DEPTH} levels deep"
+                    )
             elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
                 depth -= 1
     except yaml.YAMLError as exc:
@@ -161,7 +163,7 @@ def load_yaml_with_lines(path: Path, shown: str) -> tuple[object, LineMap]:
     def scalar(n, key_path: str):
         try:
             return constructor.construct_object(n)
-        except Exception as exc:  # noqa: BLE001 - a tag's constructor may raise anything on a bad scalar
+        except Exception as exc:
             fail(n, key_path, f"invalid YAML value: {_one_line(getattr(exc, 'problem', None) or exc)}")
 
     def pairs(n, key_path: str) -> list:

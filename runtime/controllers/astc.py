@@ -105,8 +105,25 @@ class ASTC(Controller):
 
     output = "joint_torque"
 
-    def __init__(self, *, p=None, theta_k0, theta_d0, Lam=2.0, beta=1.0, K_v=50.0, K_p=100.0, K_eps=110.0,
-                 L_k=0.5, L_d=0.5, k_bounds=(0.05, 2.0), period=5e-3, xd_cutoff_hz=20.0, m=2, model=None):
+    def __init__(
+        self,
+        *,
+        p=None,
+        theta_k0,
+        theta_d0,
+        Lam=2.0,
+        beta=1.0,
+        K_v=50.0,
+        K_p=100.0,
+        K_eps=110.0,
+        L_k=0.5,
+        L_d=0.5,
+        k_bounds=(0.05, 2.0),
+        period=5e-3,
+        xd_cutoff_hz=20.0,
+        m=2,
+        model=None,
+    ):
         self.model = _arm if model is None else model
         mdl = self.model
         self.m = int(m)
@@ -117,12 +134,18 @@ class ASTC(Controller):
         self.kin_idx = [mdl.PARAM_NAMES.index(n) for n in mdl.THETA_K_NAMES]
         nk, nd = len(self.kin_idx), len(mdl.THETA_BASE_NAMES)
         if self.theta_k0.shape != (self.k, nk):
-            raise ValueError(f"theta_k0: expected shape ({self.k}, {nk}) {mdl.THETA_K_NAMES}, got {self.theta_k0.shape}")
+            raise ValueError(
+                f"theta_k0: expected shape ({self.k}, {nk}) {mdl.THETA_K_NAMES}, got {self.theta_k0.shape}"
+            )
         self.theta_d0 = np.atleast_2d(np.asarray(theta_d0, dtype=float))
         if self.theta_d0.shape != (self.k, nd):
-            raise ValueError(f"theta_d0: expected shape ({self.k}, {nd}) {mdl.THETA_BASE_NAMES}, got {self.theta_d0.shape}")
+            raise ValueError(
+                f"theta_d0: expected shape ({self.k}, {nd}) {mdl.THETA_BASE_NAMES}, got {self.theta_d0.shape}"
+            )
         self.p = np.array(np.broadcast_to(mdl.P0 if p is None else np.asarray(p, dtype=float), (self.k, mdl.NP)))
-        if not (np.all(np.isfinite(self.p)) and np.all(np.isfinite(self.theta_k0)) and np.all(np.isfinite(self.theta_d0))):
+        if not (
+            np.all(np.isfinite(self.p)) and np.all(np.isfinite(self.theta_k0)) and np.all(np.isfinite(self.theta_d0))
+        ):
             raise ValueError("p, theta_k0, theta_d0 must be finite")
         sm = (self.m,)
         self.Lam = check_gain("Lam", Lam, shape=sm)
@@ -222,7 +245,7 @@ class ASTC(Controller):
         xdot = self._task_velocity(x, y)
         dx, dxd = x - xr, xdot - vr
         eps, epsd = self.sync_errors(dx), self.sync_errors(dxd)
-        deps, depsd = eps - np.roll(eps, 1, axis=0), epsd - np.roll(epsd, 1, axis=0)   # ε_i − ε_{i−1}
+        deps, depsd = eps - np.roll(eps, 1, axis=0), epsd - np.roll(epsd, 1, axis=0)  # ε_i − ε_{i−1}
         e = dx + self.beta * self.eta
         ed = dxd + self.beta * deps
         ux = vr - self.beta * deps - self.Lam * e
@@ -244,7 +267,7 @@ class ASTC(Controller):
         # adaptation and integral (forward Euler), then projection of θ̂^k onto the box
         th_d = self.theta_d - self.period * self.L_d * np.einsum("kji,kj->ki", Yd, s)
         th_k = np.clip(self.theta_k + self.period * th_k_dot, self.k_min, self.k_max)
-        if np.all(np.isfinite(th_d)) and np.all(np.isfinite(th_k)):   # overflow never corrupts the state
+        if np.all(np.isfinite(th_d)) and np.all(np.isfinite(th_k)):  # overflow never corrupts the state
             self.theta_d, self.theta_k = th_d, th_k
         self.eta = self.eta + self.period * deps
         tau = np.where(np.isfinite(tau), tau, 0.0)
@@ -287,11 +310,40 @@ class AJTC(ASTC):
         Generated package (default seed003_planar_arm).
     """
 
-    def __init__(self, *, p=None, theta_k0, theta_d0, Lam=2.0, K_v=50.0, K_p=100.0, L_k=0.5, L_d=0.5,
-                 k_bounds=(0.05, 2.0), period=5e-3, xd_cutoff_hz=20.0, m=2, model=None):
-        super().__init__(p=p, theta_k0=theta_k0, theta_d0=theta_d0, Lam=Lam, beta=0.0, K_v=K_v, K_p=K_p,
-                         K_eps=0.0, L_k=L_k, L_d=L_d, k_bounds=k_bounds, period=period,
-                         xd_cutoff_hz=xd_cutoff_hz, m=m, model=model)
+    def __init__(
+        self,
+        *,
+        p=None,
+        theta_k0,
+        theta_d0,
+        Lam=2.0,
+        K_v=50.0,
+        K_p=100.0,
+        L_k=0.5,
+        L_d=0.5,
+        k_bounds=(0.05, 2.0),
+        period=5e-3,
+        xd_cutoff_hz=20.0,
+        m=2,
+        model=None,
+    ):
+        super().__init__(
+            p=p,
+            theta_k0=theta_k0,
+            theta_d0=theta_d0,
+            Lam=Lam,
+            beta=0.0,
+            K_v=K_v,
+            K_p=K_p,
+            K_eps=0.0,
+            L_k=L_k,
+            L_d=L_d,
+            k_bounds=k_bounds,
+            period=period,
+            xd_cutoff_hz=xd_cutoff_hz,
+            m=m,
+            model=model,
+        )
 
     def _gain_beta(self, beta, shape):
         return np.zeros(shape)
@@ -338,11 +390,41 @@ class AJSC(ASTC):
         Generated package (default seed003_planar_arm).
     """
 
-    def __init__(self, *, p=None, theta_k0, theta_d0, Lam=2.0, beta=1.0, K_v=50.0, K_p=100.0, K_eps=110.0,
-                 L_d=0.5, k_bounds=(0.05, 2.0), period=5e-3, xd_cutoff_hz=20.0, m=2, model=None):
-        super().__init__(p=p, theta_k0=theta_k0, theta_d0=theta_d0, Lam=Lam, beta=beta, K_v=K_v, K_p=K_p,
-                         K_eps=K_eps, L_k=0.0, L_d=L_d, k_bounds=k_bounds, period=period,
-                         xd_cutoff_hz=xd_cutoff_hz, m=m, model=model)
+    def __init__(
+        self,
+        *,
+        p=None,
+        theta_k0,
+        theta_d0,
+        Lam=2.0,
+        beta=1.0,
+        K_v=50.0,
+        K_p=100.0,
+        K_eps=110.0,
+        L_d=0.5,
+        k_bounds=(0.05, 2.0),
+        period=5e-3,
+        xd_cutoff_hz=20.0,
+        m=2,
+        model=None,
+    ):
+        super().__init__(
+            p=p,
+            theta_k0=theta_k0,
+            theta_d0=theta_d0,
+            Lam=Lam,
+            beta=beta,
+            K_v=K_v,
+            K_p=K_p,
+            K_eps=K_eps,
+            L_k=0.0,
+            L_d=L_d,
+            k_bounds=k_bounds,
+            period=period,
+            xd_cutoff_hz=xd_cutoff_hz,
+            m=m,
+            model=model,
+        )
 
     def _gain_lk(self, L_k, shape):
         return np.zeros(shape)

@@ -44,13 +44,17 @@ NX = 5  # [theta, thetad, tau, b, c]
 def _phi(x: float) -> tuple[float, float, float, float]:
     """φ₁ = (1 − e^{−x})/x, φ₂ = (e^{−x} − 1 + x)/x² and their derivatives (series near 0)."""
     if abs(x) < 1e-3:
-        return (1 - x / 2 + x * x / 6 - x ** 3 / 24, -0.5 + x / 3 - x * x / 8 + x ** 3 / 30,
-                0.5 - x / 6 + x * x / 24 - x ** 3 / 120, -1 / 6 + x / 12 - x * x / 40 + x ** 3 / 180)
+        return (
+            1 - x / 2 + x * x / 6 - x**3 / 24,
+            -0.5 + x / 3 - x * x / 8 + x**3 / 30,
+            0.5 - x / 6 + x * x / 24 - x**3 / 120,
+            -1 / 6 + x / 12 - x * x / 40 + x**3 / 180,
+        )
     e = np.exp(-x)
     p1 = -np.expm1(-x) / x
-    p2 = (np.expm1(-x) + x) / x ** 2
-    d1 = (x * e + np.expm1(-x)) / x ** 2
-    d2 = -np.expm1(-x) / x ** 2 - 2 * p2 / x
+    p2 = (np.expm1(-x) + x) / x**2
+    d1 = (x * e + np.expm1(-x)) / x**2
+    d2 = -np.expm1(-x) / x**2 - 2 * p2 / x
     return p1, d1, p2, d2
 
 
@@ -96,8 +100,7 @@ class FrictionEKF:
         (5, 5) or (5,) initial covariance.
     """
 
-    def __init__(self, *, inertia, period, Q, R, smoothing=0.02, damping=0.0, freeze_below=0.0,
-                 x0=None, P0=None):
+    def __init__(self, *, inertia, period, Q, R, smoothing=0.02, damping=0.0, freeze_below=0.0, x0=None, P0=None):
         self.inertia = float(check_gain("inertia", inertia))
         self.period = float(check_gain("period", period))
         self.smoothing = float(check_gain("smoothing", smoothing))
@@ -140,14 +143,14 @@ class FrictionEKF:
         eps = self.smoothing
         s = self.sign(v)
         alpha = (1 - s * s) / eps
-        dalpha = -2 * s * (1 - s * s) / eps ** 2
+        dalpha = -2 * s * (1 - s * s) / eps**2
         beta = self.damping + b + alpha * c
         w = u - tau - c * (s - alpha * v)
         I, T = self.inertia, self.period
         p1, d1, p2, d2 = _phi(beta * T / I)
         a1 = np.exp(-beta * T / I)
         a2, a3 = T * p1, T * T / I * p2
-        da1, da2, da3 = -T / I * a1, T * T / I * d1, T ** 3 / I ** 2 * d2
+        da1, da2, da3 = -T / I * a1, T * T / I * d1, T**3 / I**2 * d2
         return th, v, s, alpha, dalpha, beta, w, a1, a2, a3, da1, da2, da3, c
 
     def transition(self, x, u: float) -> np.ndarray:
@@ -187,8 +190,8 @@ class FrictionEKF:
         I = self.inertia
         dbeta = {"v": c * dalpha, "b": 1.0, "c": alpha}
         dw = {"v": c * dalpha * v, "tau": -1.0, "c": -(s - alpha * v)}
-        gth = da2 * v + da3 * w            # ∂θ⁺/∂β
-        gv = da1 * v + da2 / I * w          # ∂v⁺/∂β
+        gth = da2 * v + da3 * w  # ∂θ⁺/∂β
+        gv = da1 * v + da2 / I * w  # ∂v⁺/∂β
         F = np.eye(NX)
         F[0, 1] = a2 + gth * dbeta["v"] + a3 * dw["v"]
         F[0, 2] = -a3
@@ -237,7 +240,7 @@ class FrictionEKF:
             K[3:] = 0.0
         self.x = self.x + K @ (y - H @ self.x)
         A = np.eye(NX) - K @ H
-        self.P = A @ self.P @ A.T + K @ R @ K.T   # Joseph form: valid for the frozen gain too
+        self.P = A @ self.P @ A.T + K @ R @ K.T  # Joseph form: valid for the frozen gain too
         self.P = 0.5 * (self.P + self.P.T)
         self.x[3:] = np.maximum(self.x[3:], 0.0)
 
@@ -316,8 +319,22 @@ class FrictionObserverBank:
         Initial covariance of every filter.
     """
 
-    def __init__(self, *, inertia, period, Q, R, damping=None, sign="smooth", observe=None, gain=1.0,
-                 smoothing=0.02, freeze_below=0.0, x0=None, P0=None):
+    def __init__(
+        self,
+        *,
+        inertia,
+        period,
+        Q,
+        R,
+        damping=None,
+        sign="smooth",
+        observe=None,
+        gain=1.0,
+        smoothing=0.02,
+        freeze_below=0.0,
+        x0=None,
+        P0=None,
+    ):
         inertia = np.atleast_1d(np.asarray(inertia, dtype=float))
         damping = np.zeros_like(inertia) if damping is None else np.broadcast_to(damping, inertia.shape)
         if sign not in ("smooth", "hard"):
@@ -328,8 +345,20 @@ class FrictionObserverBank:
         self.sign = sign
         self.n = len(inertia)
         self.observe = np.ones(self.n, bool) if observe is None else np.asarray(observe, bool).reshape(self.n)
-        self.filters = [FrictionEKF(inertia=i, damping=d, period=period, Q=Q, R=R, smoothing=smoothing,
-                                    freeze_below=freeze_below, x0=x0, P0=P0) for i, d in zip(inertia, damping)]
+        self.filters = [
+            FrictionEKF(
+                inertia=i,
+                damping=d,
+                period=period,
+                Q=Q,
+                R=R,
+                smoothing=smoothing,
+                freeze_below=freeze_below,
+                x0=x0,
+                P0=P0,
+            )
+            for i, d in zip(inertia, damping)
+        ]
 
     def reset(self) -> None:
         """Reset every filter."""
@@ -377,5 +406,6 @@ class FrictionObserverBank:
             (n,) [N·m].
         """
         v = [None] * self.n if velocity is None else velocity
-        return self.gain * np.array([f.compensation(v[i], self.sign) if self.observe[i] else 0.0
-                                     for i, f in enumerate(self.filters)])
+        return self.gain * np.array(
+            [f.compensation(v[i], self.sign) if self.observe[i] else 0.0 for i, f in enumerate(self.filters)]
+        )

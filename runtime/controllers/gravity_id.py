@@ -110,7 +110,7 @@ def mass_regressor_from_Yg(Yg, coms):
     k = coms.shape[0]
     if Yg.shape[-1] != 4 * k:
         raise ValueError(f"Yg: expected {4 * k} columns (4 per link), got {Yg.shape[-1]}")
-    return np.stack([Yg[..., 4 * j] + Yg[..., 4 * j + 1:4 * j + 4] @ coms[j] for j in range(k)], axis=-1)
+    return np.stack([Yg[..., 4 * j] + Yg[..., 4 * j + 1 : 4 * j + 4] @ coms[j] for j in range(k)], axis=-1)
 
 
 def identify_masses(H_list, tau_list, rcond=1e-9):

@@ -146,8 +146,10 @@ class JointImpedance(_Friction, Controller):
         self.K, self.J_m, _ = _elastic(model, self.p)
         self.K_q = check_gain("K_q", K_q, shape=(n,))
         if np.any(self.K_q >= self.K):
-            raise ValueError(f"gain K_q={self.K_q.tolist()}: must be < the joint stiffness K={self.K.tolist()} "
-                             "(K_c⁻¹ = K_q⁻¹ − K⁻¹ would be ≤ 0)")
+            raise ValueError(
+                f"gain K_q={self.K_q.tolist()}: must be < the joint stiffness K={self.K.tolist()} "
+                "(K_c⁻¹ = K_q⁻¹ − K⁻¹ would be ≤ 0)"
+            )
         self.K_c = 1.0 / (1.0 / self.K_q - 1.0 / self.K)
         self.D_c = check_gain("D_q", D_q, shape=(n,))
         self.J_c = None if J_c is None else check_gain("J_c", J_c, shape=(n,))
@@ -240,8 +242,9 @@ class CartesianImpedance(_Friction, Controller):
 
     output = "motor_torque"
 
-    def __init__(self, *, model, K_x, D_x, gravity="quasi_static", gravity_iterations=4,
-                 friction=None, frame="tip", p=None):
+    def __init__(
+        self, *, model, K_x, D_x, gravity="quasi_static", gravity_iterations=4, friction=None, frame="tip", p=None
+    ):
         self.model, self.p = model, np.array(model.P0 if p is None else p, dtype=float)
         self.n = int(model.NQ_DRIVE)
         self.K, _, _ = _elastic(model, self.p)

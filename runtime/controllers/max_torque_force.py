@@ -170,16 +170,34 @@ class MaxTorqueForce(Controller):
 
     output = "position_setpoint_torque_limit"
 
-    def __init__(self, *, model, K_f, K_p, K_i, period, tau_limit, min_offset=0.0, hold_below=1e-4,
-                 hold_torque=None, force_joints=None, frame="tip", p=None):
+    def __init__(
+        self,
+        *,
+        model,
+        K_f,
+        K_p,
+        K_i,
+        period,
+        tau_limit,
+        min_offset=0.0,
+        hold_below=1e-4,
+        hold_torque=None,
+        force_joints=None,
+        frame="tip",
+        p=None,
+    ):
         self.model, self.p = model, np.array(model.P0 if p is None else p, dtype=float)
         self.n = int(model.NQ_REDUCED)
         self.K_f = float(check_gain("K_f", K_f))
         self.min_offset = float(check_gain("min_offset", min_offset, positive=False))
         self.hold_below = float(check_gain("hold_below", hold_below, positive=False))
         self.tau_limit = check_gain("tau_limit", tau_limit, shape=(self.n,))
-        self.hold_torque = self.tau_limit if hold_torque is None else check_gain("hold_torque", hold_torque, shape=(self.n,))
-        self.force_joints = np.ones(self.n, bool) if force_joints is None else np.asarray(force_joints, bool).reshape(self.n)
+        self.hold_torque = (
+            self.tau_limit if hold_torque is None else check_gain("hold_torque", hold_torque, shape=(self.n,))
+        )
+        self.force_joints = (
+            np.ones(self.n, bool) if force_joints is None else np.asarray(force_joints, bool).reshape(self.n)
+        )
         self.pi = OneSidedPI(K_p=K_p, K_i=K_i, period=period, limit=self.tau_limit, n=self.n)
         self.frame = frame
         self.reset()

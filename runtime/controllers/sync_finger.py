@@ -154,9 +154,24 @@ class SyncFinger(_DriveController, Controller):
         The generated package (default generated.seed000_finger).
     """
 
-    def __init__(self, *, alpha=0.7, beta=1.0, lam=40.0, K_p=0.02, K_d=5e-5, U_ms=0.0, gamma=500.0,
-                 o=(1.0, 1.0), period=1e-3, delay_steps=1, accel="observer", accel_cutoff_hz=50.0, p=None,
-                 model=None):
+    def __init__(
+        self,
+        *,
+        alpha=0.7,
+        beta=1.0,
+        lam=40.0,
+        K_p=0.02,
+        K_d=5e-5,
+        U_ms=0.0,
+        gamma=500.0,
+        o=(1.0, 1.0),
+        period=1e-3,
+        delay_steps=1,
+        accel="observer",
+        accel_cutoff_hz=50.0,
+        p=None,
+        model=None,
+    ):
         super().__init__(model, p, period)
         self.alpha = self._alpha(alpha)
         self.beta = check_gain("beta", beta, shape=(3,))
@@ -267,7 +282,7 @@ class SyncFinger(_DriveController, Controller):
         C = np.asarray(m.C_drive(q, qd, self.p))
         G = np.asarray(m.G_drive(q, self.p))
         BP = np.diag(self.beta) @ self.P
-        ud = qd + eud                       # u̇ = θ̇^d + βP(θ̇^d − θ̇)
+        ud = qd + eud  # u̇ = θ̇^d + βP(θ̇^d − θ̇)
         r = eud + self.lam * eu
         srnf = self.U_ms * np.tanh(self.gamma * e)
         # the law is affine in the plant acceleration a: τ = b − D a
@@ -324,11 +339,37 @@ class TTC(SyncFinger):
         The generated package (default seed000_finger).
     """
 
-    def __init__(self, *, beta=1.0, lam=40.0, K_p=0.02, K_d=5e-5, U_ms=0.0, gamma=500.0, period=1e-3,
-                 delay_steps=1, accel="observer", accel_cutoff_hz=50.0, p=None, model=None):
-        super().__init__(alpha=0.0, beta=beta, lam=lam, K_p=K_p, K_d=K_d, U_ms=U_ms, gamma=gamma,
-                         period=period, delay_steps=delay_steps, accel=accel,
-                         accel_cutoff_hz=accel_cutoff_hz, p=p, model=model)
+    def __init__(
+        self,
+        *,
+        beta=1.0,
+        lam=40.0,
+        K_p=0.02,
+        K_d=5e-5,
+        U_ms=0.0,
+        gamma=500.0,
+        period=1e-3,
+        delay_steps=1,
+        accel="observer",
+        accel_cutoff_hz=50.0,
+        p=None,
+        model=None,
+    ):
+        super().__init__(
+            alpha=0.0,
+            beta=beta,
+            lam=lam,
+            K_p=K_p,
+            K_d=K_d,
+            U_ms=U_ms,
+            gamma=gamma,
+            period=period,
+            delay_steps=delay_steps,
+            accel=accel,
+            accel_cutoff_hz=accel_cutoff_hz,
+            p=p,
+            model=model,
+        )
 
     def _alpha(self, alpha):
         return np.zeros(2)

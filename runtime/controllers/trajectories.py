@@ -74,8 +74,10 @@ class Waypoints:
         self.dwell = np.asarray(dwell, dtype=float).reshape(-1)
         k = len(self.points) - 1
         if len(self.durations) != k or len(self.dwell) != k + 1:
-            raise ValueError(f"Waypoints: {k + 1} points need {k} durations and {k + 1} dwell times, "
-                             f"got {len(self.durations)} and {len(self.dwell)}")
+            raise ValueError(
+                f"Waypoints: {k + 1} points need {k} durations and {k + 1} dwell times, "
+                f"got {len(self.durations)} and {len(self.dwell)}"
+            )
         if np.any(self.durations <= 0) or np.any(self.dwell < 0):
             raise ValueError(f"Waypoints: durations must be > 0 and dwell >= 0, got {self.durations}, {self.dwell}")
         # leg j starts after dwell[0] + sum_{i<j} (durations[i] + dwell[i + 1])
@@ -90,9 +92,15 @@ class Waypoints:
         return self.points[0].copy(), np.zeros(self.points.shape[1]), np.zeros(self.points.shape[1])
 
 
-def finger_joint_path(yaw_deg: float = 10.0, pitch_deg: float = 50.0, yaw_speed_dps: float = 20.0,
-                      pitch_speed_dps: float = 100.0, middle: float = 0.0, dwell: float = 0.25,
-                      hold: float = 0.5) -> Waypoints:
+def finger_joint_path(
+    yaw_deg: float = 10.0,
+    pitch_deg: float = 50.0,
+    yaw_speed_dps: float = 20.0,
+    pitch_speed_dps: float = 100.0,
+    middle: float = 0.0,
+    dwell: float = 0.25,
+    hold: float = 0.5,
+) -> Waypoints:
     """Seed 000 base-joint path in reduced joint space (yaw, pitch, middle) [rad].
 
     (0, 0) → (yaw_deg, pitch_deg) → (0, 0). The "speeds" are read as average speeds, so each
@@ -147,9 +155,17 @@ class DriveReference:
         return Reference(self.A @ q, self.A @ qd, self.A @ qdd)
 
 
-def finger_reference(actuation, *, yaw_deg: float = 10.0, pitch_deg: float = 50.0,
-                     yaw_speed_dps: float = 20.0, pitch_speed_dps: float = 100.0, middle: float = 0.0,
-                     dwell: float = 0.25, hold: float = 0.5) -> DriveReference:
+def finger_reference(
+    actuation,
+    *,
+    yaw_deg: float = 10.0,
+    pitch_deg: float = 50.0,
+    yaw_speed_dps: float = 20.0,
+    pitch_speed_dps: float = 100.0,
+    middle: float = 0.0,
+    dwell: float = 0.25,
+    hold: float = 0.5,
+) -> DriveReference:
     """The seed 000 experiment reference in drive space (see :func:`finger_joint_path`).
 
     Parameters
@@ -172,8 +188,9 @@ def finger_reference(actuation, *, yaw_deg: float = 10.0, pitch_deg: float = 50.
     DriveReference
         t -> Reference in drive space.
     """
-    return DriveReference(finger_joint_path(yaw_deg, pitch_deg, yaw_speed_dps, pitch_speed_dps, middle,
-                                            dwell, hold), actuation)
+    return DriveReference(
+        finger_joint_path(yaw_deg, pitch_deg, yaw_speed_dps, pitch_speed_dps, middle, dwell, hold), actuation
+    )
 
 
 def exponential_approach(t: float, x0, xf) -> Reference:
@@ -219,5 +236,6 @@ def circle(t: float, center, radius: float, omega: float = 1.0) -> Reference:
     """
     c = np.asarray(center, dtype=float)
     cs, sn = np.cos(omega * t), np.sin(omega * t)
-    return Reference(c + radius * np.array([cs, sn]), radius * omega * np.array([-sn, cs]),
-                     -radius * omega**2 * np.array([cs, sn]))
+    return Reference(
+        c + radius * np.array([cs, sn]), radius * omega * np.array([-sn, cs]), -radius * omega**2 * np.array([cs, sn])
+    )

@@ -13,6 +13,25 @@ from .simulator import MultiSimulator, SimulationDiverged, Simulator
 from .tendon import JointPositionLoop, TendonPlant
 from .transmissions import ElasticPlant
 
-__all__ = ["Contact", "Controller", "ElasticPlant", "Encoder", "ForceSensor", "Friction",
-           "JointPositionLoop", "Log", "Measurement", "MultiRigidPlant", "MultiSimulator", "Plant", "Reference", "RigidPlant",
-           "Sensors", "SimulationDiverged", "Simulator", "TendonPlant", "VelocityEstimator", "check_gain"]
+__all__ = [
+    "Contact",
+    "Controller",
+    "ElasticPlant",
+    "Encoder",
+    "ForceSensor",
+    "Friction",
+    "JointPositionLoop",
+    "Log",
+    "Measurement",
+    "MultiRigidPlant",
+    "MultiSimulator",
+    "Plant",
+    "Reference",
+    "RigidPlant",
+    "Sensors",
+    "SimulationDiverged",
+    "Simulator",
+    "TendonPlant",
+    "VelocityEstimator",
+    "check_gain",
+]

@@ -49,7 +49,9 @@ def select_backend(model, backend: str = "auto"):
         return model.c_backend, "c"
     except AttributeError:
         if backend == "c":
-            raise ValueError(f"backend='c': model {model.NAME} has no c_backend (regenerate it with modelgen build)") from None
+            raise ValueError(
+                f"backend='c': model {model.NAME} has no c_backend (regenerate it with modelgen build)"
+            ) from None
     except _compiler_not_found(model):
         if backend == "c":
             raise
@@ -78,10 +80,16 @@ def kernels(model, space: str):
         raise ValueError(f"model {model.NAME} has no {space} coordinates (no M{s})")
     k = {name: getattr(model, name + s) for name in ("M", "tau", "G", "fk", "jacobian")}
     k["fd"] = getattr(model, "forward_dynamics_nofriction" + s, None)
-    k["n"] = {"joint": model.NQ, "reduced": getattr(model, "NQ_REDUCED", None),
-              "drive": getattr(model, "NQ_DRIVE", None)}[space]
-    k["names"] = {"joint": model.JOINT_NAMES, "reduced": getattr(model, "REDUCED_NAMES", None),
-                  "drive": getattr(model, "MOTOR_NAMES", None)}[space]
+    k["n"] = {
+        "joint": model.NQ,
+        "reduced": getattr(model, "NQ_REDUCED", None),
+        "drive": getattr(model, "NQ_DRIVE", None),
+    }[space]
+    k["names"] = {
+        "joint": model.JOINT_NAMES,
+        "reduced": getattr(model, "REDUCED_NAMES", None),
+        "drive": getattr(model, "MOTOR_NAMES", None),
+    }[space]
     return k
 
 

@@ -44,8 +44,9 @@ class Contact:
         d_t [N·s/m] of the stick spring (default d).
     """
 
-    def __init__(self, *, point, normal, stiffness, damping=0.0, mu=0.5,
-                 tangential_stiffness=None, tangential_damping=None):
+    def __init__(
+        self, *, point, normal, stiffness, damping=0.0, mu=0.5, tangential_stiffness=None, tangential_damping=None
+    ):
         n = np.asarray(normal, dtype=float)
         if n.shape != (3,) or not np.linalg.norm(n) > 0:
             raise ValueError(f"contact normal={normal!r}: expected a nonzero 3-vector")

@@ -101,8 +101,12 @@ class Friction:
         self._frozen = key
         self.any_stuck = bool(self.stuck.any())
         # every coordinate held by its own stuck element: v̇ = 0 exactly, nothing to solve
-        self.all_held = (self.any_stuck and self.identity_cols is not None
-                         and len(self.identity_cols) == self.A.shape[1] and bool(self.stuck.all()))
+        self.all_held = (
+            self.any_stuck
+            and self.identity_cols is not None
+            and len(self.identity_cols) == self.A.shape[1]
+            and bool(self.stuck.all())
+        )
         sl = ~self.stuck
         dv, cv = self.viscous * sl, self.coulomb * self.direction * sl
         cols = self.identity_cols
@@ -349,21 +353,32 @@ def elements_for(model, space: str, p, which=("joint", "motor")):
     R = getattr(model, "REDUCTION_MAP", None)
     A = getattr(model, "ACTUATION", None)
     if "joint" in which:
-        T = {"joint": np.eye(model.NQ),
-             "reduced": R if R is not None else np.eye(model.NQ),
-             "drive": (R if R is not None else np.eye(model.NQ)) @ np.linalg.inv(A) if A is not None else None}[space]
+        T = {
+            "joint": np.eye(model.NQ),
+            "reduced": R if R is not None else np.eye(model.NQ),
+            "drive": (R if R is not None else np.eye(model.NQ)) @ np.linalg.inv(A) if A is not None else None,
+        }[space]
         Pj = np.asarray(model.friction_params(p))
         for j in range(model.NQ):
             if np.any(Pj[j] > 0):
-                rows.append(T[j]); params.append(Pj[j]); names.append(model.JOINT_NAMES[j])
+                rows.append(T[j])
+                params.append(Pj[j])
+                names.append(model.JOINT_NAMES[j])
     if "motor" in which and hasattr(model, "motor_friction_params"):
         S = {"reduced": A, "drive": np.eye(model.NQ_DRIVE)}.get(space)
         Pm = np.asarray(model.motor_friction_params(p))
         for i in range(Pm.shape[0]):
             if np.any(Pm[i] > 0):
                 if S is None:
-                    raise ValueError(f"motor friction on {model.MOTOR_NAMES[i]!r} needs space='reduced' or 'drive', got {space!r}")
-                rows.append(S[i]); params.append(Pm[i]); names.append(model.MOTOR_NAMES[i])
-    n = {"joint": model.NQ, "reduced": getattr(model, "NQ_REDUCED", model.NQ),
-         "drive": getattr(model, "NQ_DRIVE", model.NQ)}[space]
+                    raise ValueError(
+                        f"motor friction on {model.MOTOR_NAMES[i]!r} needs space='reduced' or 'drive', got {space!r}"
+                    )
+                rows.append(S[i])
+                params.append(Pm[i])
+                names.append(model.MOTOR_NAMES[i])
+    n = {
+        "joint": model.NQ,
+        "reduced": getattr(model, "NQ_REDUCED", model.NQ),
+        "drive": getattr(model, "NQ_DRIVE", model.NQ),
+    }[space]
     return np.array(rows).reshape(-1, n), np.array(params).reshape(-1, 3), names

@@ -27,6 +27,7 @@ class Log:
     meta : dict or None
         Run settings (dt, control_period, integrator, seed, state_names, ...).
     """
+
     def __init__(self, meta: dict | None = None):
         self.meta = dict(meta or {})
         self._rows = {k: [] for k in _CORE}
@@ -46,7 +47,7 @@ class Log:
         for name, val in row.get("signals", {}).items():
             self._sig.setdefault(name, []).append(np.array(val, dtype=float))
 
-    def finish(self) -> "Log":
+    def finish(self) -> Log:
         """Stack the rows into arrays.
 
         Returns
@@ -86,7 +87,7 @@ class Log:
         np.savez_compressed(path, __meta__=np.array(json.dumps(self.meta)), **self.arrays)
 
     @classmethod
-    def load(cls, path) -> "Log":
+    def load(cls, path) -> Log:
         """Read a log written by :meth:`save`.
 
         Parameters
@@ -104,7 +105,7 @@ class Log:
             log.arrays = {k: z[k] for k in z.files if k != "__meta__"}
         return log
 
-    def equals(self, other: "Log") -> bool:
+    def equals(self, other: Log) -> bool:
         """Check bitwise equality of every array (determinism checks).
 
         Parameters

@@ -29,10 +29,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import block_diag
 
-from .backend import _checked_fd, bind_kernels, raw_kernel, select_backend
 from .api import Plant
+from .backend import _checked_fd, bind_kernels, raw_kernel, select_backend
 from .contact import Contact
 from .friction import Friction, elements_for
+
 
 def make_friction(model, space, p, friction, n):
     """Build the friction elements of a plant.
@@ -69,8 +70,9 @@ def make_friction(model, space, p, friction, n):
         unknown = set(friction) - {"maps", "params", "names", "smooth"}
         if unknown:
             raise ValueError(f"friction dict: unknown keys {sorted(unknown)}; expected maps, params, names, smooth")
-        return Friction(friction.get("maps", np.eye(n)), friction["params"], friction.get("names"),
-                        smooth=friction.get("smooth"))
+        return Friction(
+            friction.get("maps", np.eye(n)), friction["params"], friction.get("names"), smooth=friction.get("smooth")
+        )
     raise ValueError(f"friction={friction!r}: expected 'model', None, a Friction or a dict")
 
 
@@ -145,9 +147,22 @@ class RigidPlant(Plant):
         holds the limits (None when off). Position and velocity limits are not enforced.
     """
 
-    def __init__(self, model, *, space="joint", p=None, friction="model", gravity=True,
-                 contact: Contact | None = None, frame="tip", tau_ext=None, q0=None, qd0=None,
-                 backend="auto", saturate=False):
+    def __init__(
+        self,
+        model,
+        *,
+        space="joint",
+        p=None,
+        friction="model",
+        gravity=True,
+        contact: Contact | None = None,
+        frame="tip",
+        tau_ext=None,
+        q0=None,
+        qd0=None,
+        backend="auto",
+        saturate=False,
+    ):
         k = bind_kernels(model, space, p, backend)
         self.model, self.space, self.p, self.backend = model, space, k["p"], k["backend"]
         self.n, self.names = k["n"], list(k["names"])
@@ -346,8 +361,7 @@ class MultiRigidPlant(Plant):
 
     SINGLE_CALLS_UP_TO = 8  # C backend: per-robot calls up to this many robots, batched beyond
 
-    def __init__(self, model, P, *, bases=None, q0=None, qd0=None, friction=None, frame="tip",
-                 backend="auto"):
+    def __init__(self, model, P, *, bases=None, q0=None, qd0=None, friction=None, frame="tip", backend="auto"):
         self.model = model
         self.P = np.atleast_2d(np.asarray(P, dtype=float))
         self.k, self.nq = self.P.shape[0], model.NQ
@@ -361,8 +375,9 @@ class MultiRigidPlant(Plant):
         self._raw_fd = None
         if self._single and self._fd is not None:
             z = np.linspace(0.1, 0.9, self.nq)
-            self._raw_fd = raw_kernel(self._kern, "forward_dynamics_nofriction", self._fd,
-                                      (z, -z, 2 * z, self._Prows[0]), (self.nq,))
+            self._raw_fd = raw_kernel(
+                self._kern, "forward_dynamics_nofriction", self._fd, (z, -z, 2 * z, self._Prows[0]), (self.nq,)
+            )
         self.n = self.nu = self.k * self.nq
         self.bases = np.zeros((self.k, 3)) if bases is None else np.asarray(bases, dtype=float).reshape(self.k, 3)
         shp = (self.k, self.nq)

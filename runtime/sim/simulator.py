@@ -62,7 +62,8 @@ def _diverged(t, x, v, limit, names):
     i = int(np.argmax(bad))
     raise SimulationDiverged(
         f"simulation diverged at t={t:.6g} s: {names[i] if i < len(names) else f'state[{i}]'}"
-        f"={float(state[i])!r} (limit {limit:g}); state={np.array2string(state, precision=4)}")
+        f"={float(state[i])!r} (limit {limit:g}); state={np.array2string(state, precision=4)}"
+    )
 
 
 def _check_bounded(t, x, v, limit, limit2, names):
@@ -70,7 +71,8 @@ def _check_bounded(t, x, v, limit, limit2, names):
     # Σ state² < limit² implies every |state| < limit (one cheap test per step);
     # otherwise the exact test (NaN fails both)
     if not (float(np.vdot(x, x)) + float(np.vdot(v, v)) < limit2) and not (
-            np.abs(x).max() < limit and np.abs(v).max() < limit):
+        np.abs(x).max() < limit and np.abs(v).max() < limit
+    ):
         _diverged(t, x, v, limit, names)
 
 
@@ -133,9 +135,22 @@ class Simulator:
         Record the plant's internal signals.
     """
 
-    def __init__(self, plant, controller=None, *, reference=None, dt=1e-3, control_period=None,
-                 integrator="rk4", delay_steps=0, sensors=None, seed=0, limit=1e6, u0=None,
-                 log_signals=True):
+    def __init__(
+        self,
+        plant,
+        controller=None,
+        *,
+        reference=None,
+        dt=1e-3,
+        control_period=None,
+        integrator="rk4",
+        delay_steps=0,
+        sensors=None,
+        seed=0,
+        limit=1e6,
+        u0=None,
+        log_signals=True,
+    ):
         self.dt, self.T, self.substeps = _timing(dt, control_period)
         _check_integration(integrator, delay_steps)
         self.plant, self.controller = plant, controller
@@ -171,8 +186,16 @@ class Simulator:
             self.controller.reset()
         ref_fn = self.reference
         queue = deque([self.u0.copy()] * self.delay)
-        log = Log({"dt": self.dt, "control_period": self.T, "integrator": self.integrator,
-                   "delay_steps": self.delay, "seed": self.seed, "state_names": list(plant.state_names)})
+        log = Log(
+            {
+                "dt": self.dt,
+                "control_period": self.T,
+                "integrator": self.integrator,
+                "delay_steps": self.delay,
+                "seed": self.seed,
+                "state_names": list(plant.state_names),
+            }
+        )
         n_ctrl = int(round(duration / self.T))
         u = self.u0
         tick, names = plant.on_physics_step, plant.state_names
@@ -238,13 +261,28 @@ class MultiSimulator:
         Divergence bound on |state|.
     """
 
-    def __init__(self, plants, controllers, *, references, dt=1e-3, control_period=None,
-                 integrator="rk4", sensors=None, seeds=None, coupling=None, monitor=None, limit=1e6):
+    def __init__(
+        self,
+        plants,
+        controllers,
+        *,
+        references,
+        dt=1e-3,
+        control_period=None,
+        integrator="rk4",
+        sensors=None,
+        seeds=None,
+        coupling=None,
+        monitor=None,
+        limit=1e6,
+    ):
         self.plants, self.controllers, self.references = list(plants), list(controllers), list(references)
         k = len(self.plants)
         if not (len(self.controllers) == len(self.references) == k) or k == 0:
-            raise ValueError(f"expected one controller and one reference per plant: {k} plants, "
-                             f"{len(self.controllers)} controllers, {len(self.references)} references")
+            raise ValueError(
+                f"expected one controller and one reference per plant: {k} plants, "
+                f"{len(self.controllers)} controllers, {len(self.references)} references"
+            )
         self.dt, self.T, self.substeps = _timing(dt, control_period)
         _check_integration(integrator, 0)
         self.step, self.integrator = INTEGRATORS[integrator], integrator
@@ -274,8 +312,18 @@ class MultiSimulator:
             ctrl.reset()
             sens.reset(np.random.default_rng(seed))
             xs.append(x), vs.append(v)
-            logs.append(Log({"dt": self.dt, "control_period": self.T, "integrator": self.integrator,
-                             "delay_steps": 0, "seed": seed, "state_names": list(plant.state_names)}))
+            logs.append(
+                Log(
+                    {
+                        "dt": self.dt,
+                        "control_period": self.T,
+                        "integrator": self.integrator,
+                        "delay_steps": 0,
+                        "seed": seed,
+                        "state_names": list(plant.state_names),
+                    }
+                )
+            )
         us = [p.default_command() for p in plants]
         step, dt, limit, limit2 = self.step, self.dt, self.limit, self.limit * self.limit
         n_ctrl = int(round(duration / self.T))

@@ -28,6 +28,8 @@ from .api import check_gain
 from .sensors import quantize
 from .transmissions import _TwoMass
 
+ENCODER_RESOLUTION = np.deg2rad(0.2)  # default motor-encoder step [rad]
+
 
 class JointPositionLoop:
     """Cascaded joint position loop of the Shadow hand (seed 004, Sec. V-A), every ``period``.
@@ -69,11 +71,27 @@ class JointPositionLoop:
         Joint sensor resolution [rad].
     """
 
-    def __init__(self, n, *, period=1e-3, K_p_pos=30.0, K_i_pos=0.0, K_p_vel=2e-3, K_i_vel=1.0,
-                 K_d_vel=0.0, dz_pos=0.005, dz_vel=0.0, tau_max=0.1, resolution=np.deg2rad(0.2)):
+    def __init__(
+        self,
+        n,
+        *,
+        period=1e-3,
+        K_p_pos=30.0,
+        K_i_pos=0.0,
+        K_p_vel=2e-3,
+        K_i_vel=1.0,
+        K_d_vel=0.0,
+        dz_pos=0.005,
+        dz_vel=0.0,
+        tau_max=0.1,
+        resolution=ENCODER_RESOLUTION,
+    ):
         self.n = n
         self.period = float(check_gain("period", period))
-        self.K_p_pos, self.K_p_vel = check_gain("K_p_pos", K_p_pos, shape=(n,)), check_gain("K_p_vel", K_p_vel, shape=(n,))
+        self.K_p_pos, self.K_p_vel = (
+            check_gain("K_p_pos", K_p_pos, shape=(n,)),
+            check_gain("K_p_vel", K_p_vel, shape=(n,)),
+        )
         self.K_i_pos = check_gain("K_i_pos", K_i_pos, positive=False, shape=(n,))
         self.K_i_vel = check_gain("K_i_vel", K_i_vel, positive=False, shape=(n,))
         self.K_d_vel = check_gain("K_d_vel", K_d_vel, positive=False, shape=(n,))
@@ -162,9 +180,24 @@ class TendonPlant(_TwoMass):
         'auto' | 'c' | 'numpy' kernels (:func:`~runtime.sim.backend.select_backend`).
     """
 
-    def __init__(self, model, *, p=None, inner_loop: JointPositionLoop | None = None, friction="model",
-                 gravity=True, clamp_link=False, contact=None, frame="tip", q0=None, theta0=None,
-                 actuator_inertia=1e-4, actuator_damping=1e-2, pretension_stiffness=0.0, backend="auto"):
+    def __init__(
+        self,
+        model,
+        *,
+        p=None,
+        inner_loop: JointPositionLoop | None = None,
+        friction="model",
+        gravity=True,
+        clamp_link=False,
+        contact=None,
+        frame="tip",
+        q0=None,
+        theta0=None,
+        actuator_inertia=1e-4,
+        actuator_damping=1e-2,
+        pretension_stiffness=0.0,
+        backend="auto",
+    ):
         if not hasattr(model, "tendon_params"):
             raise ValueError(f"model {model.NAME} has no tendon_params (no tendon transmission)")
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
@@ -251,14 +284,14 @@ class TendonPlant(_TwoMass):
             return
         u = np.asarray(u, dtype=float)
         if u.size == 2 * self.n:
-            self.loop.tau_max = np.maximum(u[self.n:], 0.0)
+            self.loop.tau_max = np.maximum(u[self.n :], 0.0)
         self.loop.update(x[: self.n], u[: self.n])
         self.loop.next_t += self.loop.period
 
     def _coupling(self, x, v, u):
         tt = self.tendon_torque(x)
         ta = self.loop.tau if self.loop is not None else np.asarray(u, dtype=float)[: self.n]
-        return tt, ta - self.ba * v[self.n:] - tt
+        return tt, ta - self.ba * v[self.n :] - tt
 
     def _stiff(self, x):
         n = self.n
@@ -272,12 +305,16 @@ class TendonPlant(_TwoMass):
 
     def outputs(self, x, v) -> dict:
         n, tt = self.n, self.tendon_torque(x)
-        out = {"q": x[:n], "qd": v[:n], "tau_tendon": tt,
-               "tension": np.stack([self.P + np.maximum(tt, 0), self.P + np.maximum(-tt, 0)], axis=-1)}
+        out = {
+            "q": x[:n],
+            "qd": v[:n],
+            "tau_tendon": tt,
+            "tension": np.stack([self.P + np.maximum(tt, 0), self.P + np.maximum(-tt, 0)], axis=-1),
+        }
         return self._contact_output(x, v, out)
 
     def signals(self, x, v) -> dict:
-        s = {"tau_tendon": self.tendon_torque(x), "theta": x[self.n:].copy()}
+        s = {"tau_tendon": self.tendon_torque(x), "theta": x[self.n :].copy()}
         if self.loop is not None:
             s["tau_actuator"], s["tau_max"] = self.loop.tau.copy(), self.loop.tau_max.copy()
         if self.friction is not None:

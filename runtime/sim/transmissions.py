@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .backend import bind_kernels, kernels
 from .api import Plant
+from .backend import bind_kernels, kernels
 from .contact import Contact
 from .friction import Friction, elements_for
 
@@ -32,7 +32,7 @@ class _TwoMass(Plant):
         self.q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).reshape(n)
         self.theta0 = (self.A @ self.q0) if theta0 is None else np.asarray(theta0, dtype=float).reshape(n)
         self._zero = np.zeros(n)
-        self.state_names = ([f"q[{s}]" for s in self.names] + [f"theta[{i}]" for i in range(n)])
+        self.state_names = [f"q[{s}]" for s in self.names] + [f"theta[{i}]" for i in range(n)]
         self.state_names += [s.replace("q[", "qd[", 1).replace("theta[", "theta_d[", 1) for s in self.state_names]
 
     def _make_friction(self, friction, motor_rows, motor_params, motor_names):
@@ -45,8 +45,11 @@ class _TwoMass(Plant):
         rows = [np.concatenate([r, np.zeros(n)]) for r in jm]
         rows += [np.concatenate([np.zeros(n), r]) for r in motor_rows]
         params = list(jp) + list(motor_params)
-        return Friction(np.array(rows).reshape(-1, 2 * n), np.array(params).reshape(-1, 3),
-                        list(jn) + list(motor_names)) if rows else None
+        return (
+            Friction(np.array(rows).reshape(-1, 2 * n), np.array(params).reshape(-1, 3), list(jn) + list(motor_names))
+            if rows
+            else None
+        )
 
     def initial_state(self):
         return np.concatenate([self.q0, self.theta0]), np.zeros(2 * self.n)
@@ -201,8 +204,20 @@ class ElasticPlant(_TwoMass):
         'auto' | 'c' | 'numpy' kernels (:func:`~runtime.sim.backend.select_backend`).
     """
 
-    def __init__(self, model, *, p=None, friction="model", gravity=True, clamp_link=False,
-                 contact=None, frame="tip", q0=None, theta0=None, backend="auto"):
+    def __init__(
+        self,
+        model,
+        *,
+        p=None,
+        friction="model",
+        gravity=True,
+        clamp_link=False,
+        contact=None,
+        frame="tip",
+        q0=None,
+        theta0=None,
+        backend="auto",
+    ):
         if not hasattr(model, "elastic_params"):
             raise ValueError(f"model {model.NAME} has no elastic_params (no elastic transmission)")
         space = "reduced" if hasattr(model, "NQ_REDUCED") else "joint"
@@ -210,7 +225,9 @@ class ElasticPlant(_TwoMass):
         self._setup(model, space, p, gravity, clamp_link, contact, frame, q0, theta0, backend)
         self._esd = getattr(self._kern, "elastic_state_derivative_nofriction", None)
         if self._esd is None:
-            raise ValueError(f"model {model.NAME} has no elastic_state_derivative_nofriction (regenerate it with modelgen build)")
+            raise ValueError(
+                f"model {model.NAME} has no elastic_state_derivative_nofriction (regenerate it with modelgen build)"
+            )
         E = np.asarray(model.elastic_params(self.p))
         self.K, self.Jm, self.Bm = E[:, 0].copy(), E[:, 1].copy(), E[:, 2].copy()
         n = self.n
@@ -263,7 +280,7 @@ class ElasticPlant(_TwoMass):
         """[q̈, θ̈] (2n,) of the generated friction-free two-mass law
         ``elastic_state_derivative_nofriction`` (seed 001)."""
         n = self.n
-        return np.asarray(self._esd(np.concatenate([x, v]), tau_m, tau_link, self.p))[2 * n:]
+        return np.asarray(self._esd(np.concatenate([x, v]), tau_m, tau_link, self.p))[2 * n :]
 
     def _mass_rhs(self, x, v, u):
         """Block mass diag(M(q), J_m) (2n, 2n) and the friction-free right-hand side
@@ -309,8 +326,7 @@ class ElasticPlant(_TwoMass):
 
     def outputs(self, x, v) -> dict:
         n, ts = self.n, self.spring_torque(x)
-        out = {"q": x[:n], "qd": v[:n], "tau_sensor": ts, "tau_joint": self.A.T @ ts,
-               "theta": x[n:], "theta_d": v[n:]}
+        out = {"q": x[:n], "qd": v[:n], "tau_sensor": ts, "tau_joint": self.A.T @ ts, "theta": x[n:], "theta_d": v[n:]}
         return self._contact_output(x, v, out)
 
     def signals(self, x, v) -> dict:

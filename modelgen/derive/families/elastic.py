@@ -54,28 +54,41 @@ def emit(ctx: DerivationContext) -> None:
     A = ca.DM(actuation_matrix(ctx.tree)[0])
     x, xd, _ = ctx.coordinate_symbols(cs)
     th, thd, tau_m, tau_l = (ca.SX.sym(nm, n) for nm in ("theta", "thetad", "tau_m", "tau_link"))
-    K, Jm, Bm = ([j.transmission.get(k) for j in independent]
-                 for k in ("stiffness", "motor_inertia", "motor_damping"))
+    K, Jm, Bm = ([j.transmission.get(k) for j in independent] for k in ("stiffness", "motor_inertia", "motor_damping"))
     spring = ca.vertcat(*[K[i] * e for i, e in enumerate(ca.vertsplit(th - ca.mtimes(A, x)))])
     M, h, f_link = ctx.term(cs, "M"), ctx.term(cs, "h"), ctx.term(cs, "friction")
-    f_motor = friction_torque(list(drive.extra_friction), thd) if drive and drive.extra_friction \
-        else ca.SX.zeros(n)
+    f_motor = friction_torque(list(drive.extra_friction), thd) if drive and drive.extra_friction else ca.SX.zeros(n)
     state = ca.vertcat(x, th, xd, thd)
-    inputs = [(Arg("x", (4 * n,), "state [q_ind, theta_m, qd_ind, thetad_m] [rad, rad/s]"), state),
-              (Arg("tau_m", (n,), "motor torques [N·m]"), tau_m)]
+    inputs = [
+        (Arg("x", (4 * n,), "state [q_ind, theta_m, qd_ind, thetad_m] [rad, rad/s]"), state),
+        (Arg("tau_m", (n,), "motor torques [N·m]"), tau_m),
+    ]
     link_in = (Arg("tau_link", (n,), "external torques on the independent joints [N·m]"), tau_l)
     for name, with_friction in (("elastic_state_derivative", True), ("elastic_state_derivative_nofriction", False)):
         args = inputs + ([] if with_friction else [link_in]) + [(ctx.parg, sym.p)]
-        link = forward_dynamics(M, h + f_link, ca.mtimes(A.T, spring)) if with_friction \
+        link = (
+            forward_dynamics(M, h + f_link, ca.mtimes(A.T, spring))
+            if with_friction
             else forward_dynamics(M, h, ca.mtimes(A.T, spring) + tau_l)
+        )
         motor_rhs = tau_m - spring - ca.vertcat(*[Bm[i] * thd[i] for i in range(n)]) - (f_motor if with_friction else 0)
         motor = ca.vertcat(*[motor_rhs[i] / Jm[i] for i in range(n)])
-        what = "with joint and motor friction" if with_friction else \
-            "without friction, with an external link torque tau_link (..., n) [N·m] (a simulator's own friction)"
+        what = (
+            "with joint and motor friction"
+            if with_friction
+            else "without friction, with an external link torque tau_link (..., n) [N·m] (a simulator's own friction)"
+        )
         lhs, rhs, fm = (" + friction", "", " + friction_m") if with_friction else ("", " + tau_link", "")
-        ctx.add(name, args, ca.vertcat(xd, thd, link, motor), (4 * n,), f"two-mass elastic dynamics {what}", name,
-                api_doc=f"Series-elastic two-mass state derivative {what}, (..., 4n): x = [q_ind, theta_m, qd_ind, "
-                        f"thetad_m] -> [qd_ind, thetad_m, qdd_ind, thetadd_m]; link M qdd + C qd + G{lhs} = "
-                        f"A^T K (theta - A q){rhs}, motor Jm thetadd + Bm thetad{fm} + K (theta - A q) = tau_m. "
-                        f"q_ind: independent joints (..., n) [rad]; theta_m: motor (drive) positions [rad], rows as "
-                        f"MOTOR_NAMES; tau_m: motor torques (..., n) [N·m].")
+        ctx.add(
+            name,
+            args,
+            ca.vertcat(xd, thd, link, motor),
+            (4 * n,),
+            f"two-mass elastic dynamics {what}",
+            name,
+            api_doc=f"Series-elastic two-mass state derivative {what}, (..., 4n): x = [q_ind, theta_m, qd_ind, "
+            f"thetad_m] -> [qd_ind, thetad_m, qdd_ind, thetadd_m]; link M qdd + C qd + G{lhs} = "
+            f"A^T K (theta - A q){rhs}, motor Jm thetadd + Bm thetad{fm} + K (theta - A q) = tau_m. "
+            f"q_ind: independent joints (..., n) [rad]; theta_m: motor (drive) positions [rad], rows as "
+            f"MOTOR_NAMES; tau_m: motor torques (..., n) [N·m].",
+        )

@@ -14,8 +14,10 @@ import casadi as ca
 from modelgen.algorithms.friction import friction_parameters
 from modelgen.derive.context import DerivationContext
 
-TABLES = {"elastic": ("stiffness", "motor_inertia", "motor_damping"),
-          "tendon": ("pretension", "backlash", "stiffness", "friction")}
+TABLES = {
+    "elastic": ("stiffness", "motor_inertia", "motor_damping"),
+    "tendon": ("pretension", "backlash", "stiffness", "friction"),
+}
 
 
 def emit(ctx: DerivationContext) -> None:
@@ -34,25 +36,43 @@ def emit(ctx: DerivationContext) -> None:
     tree, p = ctx.tree, [(ctx.parg, ctx.sym.p)]
     coords = [b for b in tree.bodies if b.coordinate is not None]
     rows = friction_parameters([b.joint.friction for b in coords])
-    ctx.add("friction_params", p, _table(rows), (tree.nq, 3), "viscous, Coulomb, static friction per joint",
-            "friction_params", api_doc="Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m].")
+    ctx.add(
+        "friction_params",
+        p,
+        _table(rows),
+        (tree.nq, 3),
+        "viscous, Coulomb, static friction per joint",
+        "friction_params",
+        api_doc="Friction per joint, (..., NQ, 3): [viscous N·m·s/rad, Coulomb N·m, static N·m].",
+    )
     drive = next((cs for cs in ctx.coordinates if cs.kind == "drive"), None)
     if drive is not None and drive.extra_friction:
         rows = friction_parameters(list(drive.extra_friction))
-        ctx.add("motor_friction_params", p, _table(rows), (drive.n, 3), "friction per drive coordinate",
-                "motor_friction_params",
-                api_doc="Friction acting on each drive coordinate (MOTOR_NAMES), (..., NQ_DRIVE, 3): "
-                        "[viscous, Coulomb, static].")
+        ctx.add(
+            "motor_friction_params",
+            p,
+            _table(rows),
+            (drive.n, 3),
+            "friction per drive coordinate",
+            "motor_friction_params",
+            api_doc="Friction acting on each drive coordinate (MOTOR_NAMES), (..., NQ_DRIVE, 3): "
+            "[viscous, Coulomb, static].",
+        )
     independent = tree.independent_joints
     kinds = {j.transmission.kind for j in independent}
     for kind, keys in TABLES.items():
         if kind in kinds:
-            rows = [[j.transmission.get(k) if j.transmission.kind == kind else 0.0 for k in keys]
-                    for j in independent]
-            ctx.add(f"{kind}_params", p, _table(rows), (len(independent), len(keys)),
-                    f"{kind} transmission per independent joint", f"{kind}_params",
-                    api_doc=f"{kind.capitalize()} transmission per drive coordinate (or independent joint), "
-                            f"(..., n, {len(keys)}): [{', '.join(keys)}] (SI).")
+            rows = [[j.transmission.get(k) if j.transmission.kind == kind else 0.0 for k in keys] for j in independent]
+            ctx.add(
+                f"{kind}_params",
+                p,
+                _table(rows),
+                (len(independent), len(keys)),
+                f"{kind} transmission per independent joint",
+                f"{kind}_params",
+                api_doc=f"{kind.capitalize()} transmission per drive coordinate (or independent joint), "
+                f"(..., n, {len(keys)}): [{', '.join(keys)}] (SI).",
+            )
 
 
 def _table(rows) -> ca.SX:

@@ -68,7 +68,9 @@ def emit(ctx: DerivationContext) -> dict:
     for cs in ctx.coordinates:
         s, S, nx = cs.suffix, cs.suffix.upper(), cs.n
         x, xd, _ = ctx.coordinate_symbols(cs)
-        xdr, xddr = (qdr, qddr) if cs.kind == "joint" else (ca.SX.sym(f"xdr_{cs.kind}", nx), ca.SX.sym(f"xddr_{cs.kind}", nx))
+        xdr, xddr = (
+            (qdr, qddr) if cs.kind == "joint" else (ca.SX.sym(f"xdr_{cs.kind}", nx), ca.SX.sym(f"xddr_{cs.kind}", nx))
+        )
         T, Tt = ca.DM(cs.T), ca.DM(cs.T).T
         src = [sym.q, sym.qd, qdr, qddr]
         dst = [ca.mtimes(T, x) + ca.DM(cs.c), ca.mtimes(T, xd), ca.mtimes(T, xdr), ca.mtimes(T, xddr)]
@@ -80,50 +82,109 @@ def emit(ctx: DerivationContext) -> dict:
             th_x, nm_x = th_x + mth, nm_x + [f"motor:{k}" for k in mnm]
         L = len(nm_x)
         coord = COORD[cs.kind]
-        state = [(Arg("q", (nx,), "rad or m"), x), (Arg("qd", (nx,), "rad/s or m/s"), xd),
-                 (Arg("qdr", (nx,), "reference rates, rad/s or m/s"), xdr),
-                 (Arg("qddr", (nx,), "reference accelerations, rad/s² or m/s²"), xddr), (ctx.parg, sym.p)]
+        state = [
+            (Arg("q", (nx,), "rad or m"), x),
+            (Arg("qd", (nx,), "rad/s or m/s"), xd),
+            (Arg("qdr", (nx,), "reference rates, rad/s or m/s"), xdr),
+            (Arg("qddr", (nx,), "reference accelerations, rad/s² or m/s²"), xddr),
+            (ctx.parg, sym.p),
+        ]
         pin = [(ctx.parg, sym.p)]
-        ctx.add(f"Yd{s}", state, Yx, (nx, L), "Slotine-Li dynamic regressor", f"Yd{s}",
-                api_doc=f"Slotine-Li regressor Yd, (..., n, {L}): Yd @ theta_d{s}(p) = M qddr + C(q, qd) qdr + G "
-                        f"(+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel "
-                        f"Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES{S} (per moving body "
-                        f"[m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link "
-                        f"axes, fixed links merged; then armature, viscous, Coulomb). {coord}; qd its rates; qdr, "
-                        f"qddr reference rates and accelerations. Depends on p only through the geometry.")
-        ctx.add(f"theta_d{s}", pin, _col(th_x), (L,), "dynamic parameters", f"theta_d{s}",
-                api_doc=f"Dynamic parameters theta_d, ({L},) in THETA_D_NAMES{S} order (SI: kg, kg·m, kg·m², "
-                        f"N·m·s/rad, N·m), linear in each link's mass, first moment and inertia.")
+        ctx.add(
+            f"Yd{s}",
+            state,
+            Yx,
+            (nx, L),
+            "Slotine-Li dynamic regressor",
+            f"Yd{s}",
+            api_doc=f"Slotine-Li regressor Yd, (..., n, {L}): Yd @ theta_d{s}(p) = M qddr + C(q, qd) qdr + G "
+            f"(+ viscous*qdr + coulomb*sign(qd) where friction is declared) [N·m or N], C the Christoffel "
+            f"Coriolis matrix (seed 003 Property 3). Columns: THETA_D_NAMES{S} (per moving body "
+            f"[m, mc_x, mc_y, mc_z, Ixx, Ixy, Iyy, Ixz, Iyz, Izz], inertia about the link origin in link "
+            f"axes, fixed links merged; then armature, viscous, Coulomb). {coord}; qd its rates; qdr, "
+            f"qddr reference rates and accelerations. Depends on p only through the geometry.",
+        )
+        ctx.add(
+            f"theta_d{s}",
+            pin,
+            _col(th_x),
+            (L,),
+            "dynamic parameters",
+            f"theta_d{s}",
+            api_doc=f"Dynamic parameters theta_d, ({L},) in THETA_D_NAMES{S} order (SI: kg, kg·m, kg·m², "
+            f"N·m·s/rad, N·m), linear in each link's mass, first moment and inertia.",
+        )
         f = ca.Function("Y", [x, xd, xdr, xddr, sym.p], [Yx])
         basis, bp_info = _base(ctx, cs, f, Yx, th_x, nm_x)
         nb = len(basis.indep)
-        ctx.add(f"Yd_base{s}", state, Yx[:, list(basis.indep)], (nx, nb), "base-parameter regressor", f"Yd_base{s}",
-                api_doc=f"Base-parameter regressor, (..., n, {nb}): Yd_base @ theta_base{s}(p) = Yd @ theta_d "
-                        f"(columns THETA_BASE_NAMES{S}, the independent columns of Yd). Arguments as Yd{s}.")
-        ctx.add(f"theta_base{s}", pin, bp_info.pop("_expr"), (nb,), "base parameters", f"theta_base{s}",
-                api_doc=f"Base (identifiable) parameters, ({nb},): theta_indep + K(p) theta_dep, "
-                        f"THETA_BASE_NAMES{S}; the expressions are in manifest.json 'regressors'.")
+        ctx.add(
+            f"Yd_base{s}",
+            state,
+            Yx[:, list(basis.indep)],
+            (nx, nb),
+            "base-parameter regressor",
+            f"Yd_base{s}",
+            api_doc=f"Base-parameter regressor, (..., n, {nb}): Yd_base @ theta_base{s}(p) = Yd @ theta_d "
+            f"(columns THETA_BASE_NAMES{S}, the independent columns of Yd). Arguments as Yd{s}.",
+        )
+        ctx.add(
+            f"theta_base{s}",
+            pin,
+            bp_info.pop("_expr"),
+            (nb,),
+            "base parameters",
+            f"theta_base{s}",
+            api_doc=f"Base (identifiable) parameters, ({nb},): theta_indep + K(p) theta_dep, "
+            f"THETA_BASE_NAMES{S}; the expressions are in manifest.json 'regressors'.",
+        )
         Ygx = ca.mtimes(Tt, ca.substitute([Yg], [sym.q], [dst[0]])[0])
-        ctx.add(f"Yg{s}", ctx.args(cs, "q"), Ygx, (nx, len(names_g)), "gravity regressor", f"Yg{s}",
-                api_doc=f"Gravity regressor, (..., n, {len(names_g)}): G{s}(q) = Yg @ theta_g{s}(p) [N·m or N] "
-                        f"(seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, "
-                        f"mc_z] per moving body. {coord}.")
-        ctx.add(f"theta_g{s}", pin, _col(theta_g), (len(names_g),), "gravity parameters", f"theta_g{s}",
-                api_doc=f"Gravity parameters theta_g, ({len(names_g)},): masses [kg] and first moments [kg·m] in "
-                        "THETA_G_NAMES order.")
+        ctx.add(
+            f"Yg{s}",
+            ctx.args(cs, "q"),
+            Ygx,
+            (nx, len(names_g)),
+            "gravity regressor",
+            f"Yg{s}",
+            api_doc=f"Gravity regressor, (..., n, {len(names_g)}): G{s}(q) = Yg @ theta_g{s}(p) [N·m or N] "
+            f"(seed 001 least-squares gravity identification). Columns THETA_G_NAMES: [m, mc_x, mc_y, "
+            f"mc_z] per moving body. {coord}.",
+        )
+        ctx.add(
+            f"theta_g{s}",
+            pin,
+            _col(theta_g),
+            (len(names_g),),
+            "gravity parameters",
+            f"theta_g{s}",
+            api_doc=f"Gravity parameters theta_g, ({len(names_g)},): masses [kg] and first moments [kg·m] in "
+            "THETA_G_NAMES order.",
+        )
         constants[f"THETA_D_NAMES{S}"] = tuple(nm_x)
         constants[f"THETA_BASE_NAMES{S}"] = tuple(nm_x[k] for k in basis.indep)
         info[cs.kind or "joint"] = bp_info
         if kin is not None:
             Yk, idx, kn = kin
             Ykx = ca.substitute([Yk], [sym.q, sym.qd], dst[:2])[0]
-            ctx.add(f"Yk{s}", ctx.args(cs, "q", "qd"), Ykx, (3, len(idx)), "kinematic regressor", f"Yk{s}",
-                    api_doc=f"Kinematic regressor of frame {TASK_FRAME!r}, (..., 3, {len(idx)}): "
-                            f"jacobian{s}(q)[:3] @ qd = Yk @ theta_k{s}(p) [m/s] (Cheah adaptive Jacobian, seed 003 "
-                            f"eq. (4)), columns THETA_K_NAMES. {coord}; qd its rates.")
-            ctx.add(f"theta_k{s}", pin, _col([sym.p[i] for i in idx]), (len(idx),), "kinematic parameters",
-                    f"theta_k{s}", api_doc=f"Kinematic parameters theta_k, ({len(idx)},) [m], THETA_K_NAMES order "
-                                          "(kinematic_parameters).")
+            ctx.add(
+                f"Yk{s}",
+                ctx.args(cs, "q", "qd"),
+                Ykx,
+                (3, len(idx)),
+                "kinematic regressor",
+                f"Yk{s}",
+                api_doc=f"Kinematic regressor of frame {TASK_FRAME!r}, (..., 3, {len(idx)}): "
+                f"jacobian{s}(q)[:3] @ qd = Yk @ theta_k{s}(p) [m/s] (Cheah adaptive Jacobian, seed 003 "
+                f"eq. (4)), columns THETA_K_NAMES. {coord}; qd its rates.",
+            )
+            ctx.add(
+                f"theta_k{s}",
+                pin,
+                _col([sym.p[i] for i in idx]),
+                (len(idx),),
+                "kinematic parameters",
+                f"theta_k{s}",
+                api_doc=f"Kinematic parameters theta_k, ({len(idx)},) [m], THETA_K_NAMES order (kinematic_parameters).",
+            )
     constants["THETA_G_NAMES"] = tuple(names_g)
     if kin is not None:
         constants["THETA_K_NAMES"] = tuple(kin[2])
@@ -143,11 +204,17 @@ def _kinematic(ctx: DerivationContext):
         Yk = kinematic_regressor(v, ctx.sym.p, idx, [ctx.sym.q, ctx.sym.qd])
     except NotLinearError as exc:
         if exc.index is None:
-            raise SpecError(spec.source, None, "kinematic_parameters", list(spec.kinematic_parameters),
-                            f"frame {TASK_FRAME!r}: {exc.reason}") from None
+            raise SpecError(
+                spec.source,
+                None,
+                "kinematic_parameters",
+                list(spec.kinematic_parameters),
+                f"frame {TASK_FRAME!r}: {exc.reason}",
+            ) from None
         k = idx.index(exc.index)
-        raise SpecError(spec.source, None, f"kinematic_parameters[{k}]", names[exc.index],
-                        f"frame {TASK_FRAME!r}: {exc.reason}") from None
+        raise SpecError(
+            spec.source, None, f"kinematic_parameters[{k}]", names[exc.index], f"frame {TASK_FRAME!r}: {exc.reason}"
+        ) from None
     return Yk, idx, list(spec.kinematic_parameters)
 
 
@@ -164,6 +231,7 @@ def _base(ctx: DerivationContext, cs, f, Yx, theta, names):
         p = p0.copy()
         p[geo] = gvals
         return np.vstack([np.asarray(f(*st, p)) for st in states])
+
     basis = base_parameters(stacked, len(names), p0[geo])
     theta_sx = _col(theta)
     gsym = [sym.p[k] for k in geo]
@@ -177,15 +245,21 @@ def _base(ctx: DerivationContext, cs, f, Yx, theta, names):
     expr = theta_sx[list(basis.indep)]
     if basis.dep:
         expr = expr + ca.mtimes(K, theta_sx[list(basis.dep)])
-    entry = {"names": [names[k] for k in basis.indep], "dependent": [names[k] for k in basis.dep],
-             "exact_in_p": basis.exact_in_p, "n_states": N_STATES,
-             "expressions": _readable(ctx, basis, names, geo, theta), "_expr": expr}
+    entry = {
+        "names": [names[k] for k in basis.indep],
+        "dependent": [names[k] for k in basis.dep],
+        "exact_in_p": basis.exact_in_p,
+        "n_states": N_STATES,
+        "expressions": _readable(ctx, basis, names, geo, theta),
+        "_expr": expr,
+    }
     return basis, entry
 
 
 def _readable(ctx, basis, names, geo, theta) -> dict:
     """Each base parameter as text in θ^d names and in the spec's parameters (sympy)."""
     import sympy
+
     psyms = [sympy.Symbol(k) for k in ctx.spec.parameters]
     tsyms = [sympy.Symbol(k) for k in names]
     g = [psyms[k] for k in geo]
@@ -194,7 +268,7 @@ def _readable(ctx, basis, names, geo, theta) -> dict:
         factor = sympy.Integer(1)
         for k, e in enumerate(mono):
             factor *= g[k] ** e
-        K += sympy.Matrix(c.shape[0], c.shape[1], lambda i, j: sympy_number(c[i, j], **NUMBER)) * factor
+        K += sympy.Matrix(c.shape[0], c.shape[1], lambda i, j, c=c: sympy_number(c[i, j], **NUMBER)) * factor
     values = _theta_to_sympy(ctx, theta, psyms)
     out = {}
     for r, i in enumerate(basis.indep):
