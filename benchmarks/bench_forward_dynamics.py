@@ -26,8 +26,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))  # for _timing, however the script 
 
 from _timing import per_call
 
-from modelgen.build import build, import_staged
+from modelgen.build import build
 from modelgen.crosscheck.pinocchio_model import reference_model
+from modelgen.packages import import_staged
 from modelgen.spec.load import load_spec
 
 BATCH = 10_000

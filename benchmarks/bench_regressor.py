@@ -28,9 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from modelgen.build import build, import_staged
+from modelgen.build import build
 from modelgen.crosscheck.pinocchio_model import reference_model
 from modelgen.derive import derive
+from modelgen.packages import import_staged
 from modelgen.spec.load import load_spec
 
 C_LOOP = r"""
@@ -83,9 +84,9 @@ int main(int argc, char **argv)
 
 
 def _c_time(folder: Path, spec, routine, tmp: Path) -> float | None:
-    from modelgen.build import compile_package
     from modelgen.codegen import c_runtime
     from modelgen.codegen.c_printer import c_identifier
+    from modelgen.packages import compile_package
 
     ok, note = compile_package(folder, spec.name)
     if not ok:

@@ -15,9 +15,6 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import importlib
-import importlib.util
-import json
 import os
 import shutil
 import sys
@@ -29,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import modelgen
-from modelgen import outdir
+from modelgen import outdir, packages
 from modelgen.errors import BuildError, ModelgenError, SpecError, VerificationError
 from modelgen.outdir import shown_path
 from modelgen.spec.load import load_spec
@@ -47,8 +44,6 @@ GENERATOR_SOURCES = (
     "symbolic.py",
     "__init__.py",
 )
-# support modules older generators wrote beside the packages (each package now holds its own)
-LEGACY_SUPPORT = ("_support.py", "_c_support.py")
 
 
 def generator_fingerprint() -> str:
@@ -174,11 +169,11 @@ def build(
             for w in spec.warnings:
                 log(f"{tag} warning: {w}")
             urdf_sha = _urdf_sha(spec)
-            state = "forced" if force else _output_state(out / spec.name, spec.sha256, urdf_sha, fingerprint)
+            state = "forced" if force else packages.output_state(out / spec.name, spec.sha256, urdf_sha, fingerprint)
             if state is None:
                 log(f"{tag} {spec.name}: up to date")
                 if compile_c:
-                    ok, note = compile_package(out / spec.name, spec.name)
+                    ok, note = packages.compile_package(out / spec.name, spec.name)
                     if not note.endswith("present"):
                         log(f"{tag} {spec.name}: {note}")
                 result.skipped.append(spec.name)
@@ -205,7 +200,7 @@ def build(
                     _finish(pending.pop(0), verify, log, result, error_log or log)
             while pending:
                 _finish(pending.pop(0), verify, log, result, error_log or log)
-            _remove_legacy_support(out)
+            packages.remove_legacy_support(out)
         finally:  # KeyboardInterrupt: drop what is staged; the live packages are untouched
             for st in pending:
                 shutil.rmtree(st.stage, ignore_errors=True)
@@ -237,7 +232,7 @@ def _internal_error(exc: BaseException) -> str:
 
 def _compile(folder: Path, name: str) -> tuple[bool, str, float]:
     t = time.perf_counter()
-    ok, note = compile_package(folder, name)
+    ok, note = packages.compile_package(folder, name)
     return ok, note, time.perf_counter() - t
 
 
@@ -249,52 +244,11 @@ def _urdf_sha(spec) -> str | None:
     return hashlib.sha256(resolve_urdf(spec.urdf, Path(spec.source).resolve()).read_bytes()).hexdigest()
 
 
-def _output_state(folder: Path, sha: str, urdf_sha: str | None, fingerprint: str) -> str | None:
-    """None when ``folder`` holds the current package intact, else "missing", "stale" or "damaged: <file>"."""
-    if not folder.is_dir():
-        return "missing"
-    try:
-        man = json.loads((folder / "manifest.json").read_bytes())
-    except (OSError, ValueError):
-        return "damaged: manifest.json"
-    generator = man.get("generator") if isinstance(man, dict) else None
-    files = man.get("files") if isinstance(man, dict) else None
-    if not (
-        isinstance(generator, dict)
-        and isinstance(files, dict)
-        and man.get("spec_sha256") == sha
-        and man.get("urdf_sha256") == urdf_sha
-        and generator.get("fingerprint") == fingerprint
-    ):
-        return "stale"  # manifests written before the "files" list count as stale
-    for name, digest in sorted(files.items()):
-        try:
-            intact = Path(name).name == name and hashlib.sha256((folder / name).read_bytes()).hexdigest() == digest
-        except OSError:
-            intact = False
-        if not intact:
-            return f"damaged: {name}"
-    return None
-
-
 def _write_support(out: Path) -> None:
     """The output folder's ``__init__.py`` (``from <out> import <name>``)."""
     from modelgen.codegen.package import top_init_text
 
     outdir.atomic_write(out / "__init__.py", top_init_text())
-
-
-def _remove_legacy_support(out: Path) -> None:
-    """Remove the shared support modules older generators wrote beside the packages, once no
-    package in ``out`` imports them (a package kept after a failed rebuild still may)."""
-    for pkg in out.iterdir():
-        with contextlib.suppress(OSError):
-            if pkg.is_dir() and b"from .._support import" in (pkg / "__init__.py").read_bytes():
-                return
-    for name in LEGACY_SUPPORT:
-        with contextlib.suppress(OSError):
-            if b"DO NOT EDIT" in (out / name).read_bytes()[:400]:
-                (out / name).unlink()
 
 
 @dataclass
@@ -359,7 +313,7 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult, error_log) -> N
             if verify:
                 from modelgen.crosscheck.verify import error_table, failures, verify_package
 
-                pkg = import_staged(st.stage, spec.name)
+                pkg = packages.import_staged(st.stage, spec.name)
                 errors = verify_package(pkg, spec)
                 if c_ok:  # the C backend passes the same gate
                     errors.update({f"c:{k}": v for k, v in verify_package(pkg.c_backend, spec).items()})
@@ -391,89 +345,3 @@ def _finish(st: _Staged, verify: bool, log, result: BuildResult, error_log) -> N
         "kernels": len(model.routines),
         "ops": ops,
     }
-
-
-def import_staged(folder: Path, name: str):
-    """Import the self-contained package ``folder/<name>`` (a staging or any output folder).
-
-    Parameters
-    ----------
-    folder : Path
-        The folder holding the package folder ``<name>``.
-    name : str
-        Model name.
-
-    Returns
-    -------
-    module
-        The package, imported under a name unique to its path (``<name>_<hash>``), so several
-        copies of one model can be loaded side by side; its relative imports need no parent.
-    """
-    pkg_dir = (Path(folder) / name).resolve()
-    top = f"{name}_{hashlib.sha256(str(pkg_dir).encode()).hexdigest()[:12]}"
-    for key in [k for k in sys.modules if k == top or k.startswith(top + ".")]:
-        del sys.modules[key]  # a rebuilt package in the same folder is imported afresh
-    spec = importlib.util.spec_from_file_location(
-        top, pkg_dir / "__init__.py", submodule_search_locations=[str(pkg_dir)]
-    )
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[top] = module
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        del sys.modules[top]
-        raise
-    return module
-
-
-def compile_package(folder, name: str) -> tuple[bool, str]:
-    """Compile the package in ``folder`` into ``folder/_<name>.<key>.so`` unless it is there.
-
-    Parameters
-    ----------
-    folder : Path
-        Package folder holding ``<name>.h`` and ``<name>.c``.
-    name : str
-        Model name.
-
-    Returns
-    -------
-    tuple of (bool, str)
-        (compiled or present, message for the build log). A missing compiler or missing or
-        unreadable C files are not errors: the NumPy package works and the C backend compiles
-        on first use where it can.
-
-    Raises
-    ------
-    BuildError
-        The compiler rejected the kernels (its output in the message).
-    """
-    from modelgen.codegen import c_runtime
-    from modelgen.codegen.c_printer import c_identifier
-
-    folder = Path(folder)
-    cname = c_identifier(name)
-    try:
-        target = folder / c_runtime.library_name(folder, cname)
-        if target.is_file():
-            return True, f"C library {target.name} present"
-        cmd = c_runtime.compile_library(folder, cname, target)
-    except c_runtime.CompilerNotFound as exc:
-        return False, f"C kernels written, not compiled: {exc}"
-    except RuntimeError as exc:
-        raise BuildError(str(exc)) from None
-    except OSError as exc:
-        return False, f"C kernels not compiled: {exc.filename or folder}: {exc.strerror}"
-    os.chmod(target, 0o777 & ~_umask())  # compile_library's temporary file made it 0600; cc would give 0755
-    return True, f"C compiled ({cmd[0]} {' '.join(c_runtime.CFLAGS)})"
-
-
-def _umask() -> int:
-    """The process umask, read without setting it (os.umask would change it for every thread)."""
-    try:
-        with open("/proc/self/status") as fh:
-            return int(next(line for line in fh if line.startswith("Umask:")).split()[1], 8)
-    except (OSError, StopIteration, ValueError):
-        umask = os.umask(0o077)
-        os.umask(umask)
-        return umask

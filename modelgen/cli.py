@@ -125,8 +125,9 @@ def _failure(line: str) -> None:
 def _verify(args) -> int:
     import tempfile
 
-    from modelgen.build import build, import_staged, shown_path
+    from modelgen.build import build, shown_path
     from modelgen.crosscheck.verify import error_table, verify_package
+    from modelgen.packages import import_staged
     from modelgen.spec.load import load_spec
 
     spec = load_spec(args.spec, shown_path(args.spec))

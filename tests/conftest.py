@@ -27,7 +27,8 @@ def params(pkg, **overrides: float) -> np.ndarray:
 
 def build_and_import(spec_path: Path, out: Path, verify: bool = False):
     """Build one spec into ``out`` (no log) and import the generated package."""
-    from modelgen.build import build, import_staged
+    from modelgen.build import build
+    from modelgen.packages import import_staged
     from modelgen.spec.load import load_spec
 
     res = build([spec_path], out, verify=verify, log=lambda m: None)

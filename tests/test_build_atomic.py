@@ -21,9 +21,10 @@ import numpy as np
 import pytest
 
 import modelgen.outdir as mb
-from modelgen.build import build, import_staged
+from modelgen.build import build
 from modelgen.cli import main
 from modelgen.outdir import KILL_PHASES, out_lock
+from modelgen.packages import import_staged
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME, NAME_B = "seed003_planar_arm", "arm_b"
@@ -306,7 +307,7 @@ def test_damaged_output_is_rebuilt(tmp_path, refs, damage):
 
 
 def test_compile_package_survives_missing_c_files(tmp_path, refs):
-    from modelgen.build import compile_package
+    from modelgen.packages import compile_package
 
     pkg = tmp_path / NAME
     shutil.copytree(refs.new_out / NAME, pkg)

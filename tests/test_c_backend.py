@@ -16,12 +16,13 @@ import numpy as np
 import pytest
 from conftest import STRICT
 
-from modelgen.build import build, default_specs, import_staged
+from modelgen.build import build, default_specs
 from modelgen.codegen import c_runtime
 from modelgen.codegen.c_printer import print_function, signature
 from modelgen.crosscheck.verify import failures, verify_package
 from modelgen.derive import derive
 from modelgen.ir_passes import hoist_input_trig
+from modelgen.packages import import_staged
 from modelgen.spec.load import load_spec
 from tests.chains import chain_yaml
 

@@ -39,9 +39,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from modelgen.build import build, import_staged
+from modelgen.build import build
 from modelgen.crosscheck.pinocchio_model import frame_id, reference_model
 from modelgen.crosscheck.verify import failures, verify_package
+from modelgen.packages import import_staged
 from modelgen.spec.load import load_spec
 from modelgen.spec.urdf import example_robot_data_dir
 

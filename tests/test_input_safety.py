@@ -14,9 +14,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from modelgen.build import build, import_staged
+from modelgen.build import build
 from modelgen.codegen.c_runtime import find_compiler
 from modelgen.codegen.text import c_comment, c_string, markdown, py_docstring
+from modelgen.packages import import_staged
 from modelgen.show import show
 
 ROOT = Path(__file__).resolve().parents[1]
