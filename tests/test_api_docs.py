@@ -25,7 +25,7 @@ def test_generated_functions_are_documented(name):
     for fn in public:
         doc = FunctionDoc(fn)  # numpydoc's parser (tests/test_docstrings.py runs its validator)
         returns = doc["Returns"]
-        assert len(returns) == 1 and returns[0].type.startswith("ndarray, shape ("), (fn.__name__, returns)
+        assert returns and all("ndarray, shape (" in r.type for r in returns), (fn.__name__, returns)
         documented = [p.name for p in doc["Parameters"]]
         params = inspect.signature(fn).parameters
         assert documented == list(params), (fn.__name__, documented)

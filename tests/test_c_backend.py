@@ -147,7 +147,7 @@ def test_every_shipped_model_compiles_strict_and_matches_numpy(shipped):
             single(*args, res)
             _agree(res, getattr(k, f"{r.name}_s")(*[a.tolist() for a in args]), f"{name}.{r.name}")
             Q = [rng.uniform(-np.pi, np.pi, (50, n)) if a != "p" else p for a, n in ins]
-            res_b = c_runtime.evaluate(single, batch, shape, [(x, n, a) for x, (a, n) in zip(Q, ins)], check)
+            res_b = c_runtime.evaluate(single, batch, (shape,), [(x, n, a) for x, (a, n) in zip(Q, ins)], check)
             _agree(res_b, getattr(k, f"{r.name}_b")((50,), *Q), f"{name}.{r.name} batch")
 
 

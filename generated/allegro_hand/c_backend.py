@@ -147,7 +147,7 @@ def M(q, p=P0):
         out = _empty((16, 16))
         s(q, p, out)
         return out
-    return _eval(s, b, (16, 16), ((q, 16, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 16),), ((q, 16, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -174,7 +174,7 @@ def C(q, qd, p=P0):
         out = _empty((16, 16))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (16, 16), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 16),), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -199,7 +199,7 @@ def G(q, p=P0):
         out = _empty((16,))
         s(q, p, out)
         return out
-    return _eval(s, b, (16,), ((q, 16, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((q, 16, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -228,7 +228,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((16,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (16,), ((q, 16, 'q'), (qd, 16, 'qd'), (qdd, 16, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((q, 16, 'q'), (qd, 16, 'qd'), (qdd, 16, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -253,7 +253,7 @@ def friction(qd, p=P0):
         out = _empty((16,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (16,), ((qd, 16, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((qd, 16, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'link_0.0': (_fk_link_0_0_s, _fk_link_0_0_b), 'link_1.0': (_fk_link_1_0_s, _fk_link_1_0_b), 'link_10.0': (_fk_link_10_0_s, _fk_link_10_0_b), 'link_11.0': (_fk_link_11_0_s, _fk_link_11_0_b), 'link_11.0_tip': (_fk_link_11_0_tip_s, _fk_link_11_0_tip_b), 'link_12.0': (_fk_link_12_0_s, _fk_link_12_0_b), 'link_13.0': (_fk_link_13_0_s, _fk_link_13_0_b), 'link_14.0': (_fk_link_14_0_s, _fk_link_14_0_b), 'link_15.0': (_fk_link_15_0_s, _fk_link_15_0_b), 'link_15.0_tip': (_fk_link_15_0_tip_s, _fk_link_15_0_tip_b), 'link_2.0': (_fk_link_2_0_s, _fk_link_2_0_b), 'link_3.0': (_fk_link_3_0_s, _fk_link_3_0_b), 'link_3.0_tip': (_fk_link_3_0_tip_s, _fk_link_3_0_tip_b), 'link_4.0': (_fk_link_4_0_s, _fk_link_4_0_b), 'link_5.0': (_fk_link_5_0_s, _fk_link_5_0_b), 'link_6.0': (_fk_link_6_0_s, _fk_link_6_0_b), 'link_7.0': (_fk_link_7_0_s, _fk_link_7_0_b), 'link_7.0_tip': (_fk_link_7_0_tip_s, _fk_link_7_0_tip_b), 'link_8.0': (_fk_link_8_0_s, _fk_link_8_0_b), 'link_9.0': (_fk_link_9_0_s, _fk_link_9_0_b), 'palm_link': (_fk_palm_link_s, _fk_palm_link_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -283,7 +283,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 16, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 16, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'link_0.0': (_jacobian_link_0_0_s, _jacobian_link_0_0_b), 'link_1.0': (_jacobian_link_1_0_s, _jacobian_link_1_0_b), 'link_10.0': (_jacobian_link_10_0_s, _jacobian_link_10_0_b), 'link_11.0': (_jacobian_link_11_0_s, _jacobian_link_11_0_b), 'link_11.0_tip': (_jacobian_link_11_0_tip_s, _jacobian_link_11_0_tip_b), 'link_12.0': (_jacobian_link_12_0_s, _jacobian_link_12_0_b), 'link_13.0': (_jacobian_link_13_0_s, _jacobian_link_13_0_b), 'link_14.0': (_jacobian_link_14_0_s, _jacobian_link_14_0_b), 'link_15.0': (_jacobian_link_15_0_s, _jacobian_link_15_0_b), 'link_15.0_tip': (_jacobian_link_15_0_tip_s, _jacobian_link_15_0_tip_b), 'link_2.0': (_jacobian_link_2_0_s, _jacobian_link_2_0_b), 'link_3.0': (_jacobian_link_3_0_s, _jacobian_link_3_0_b), 'link_3.0_tip': (_jacobian_link_3_0_tip_s, _jacobian_link_3_0_tip_b), 'link_4.0': (_jacobian_link_4_0_s, _jacobian_link_4_0_b), 'link_5.0': (_jacobian_link_5_0_s, _jacobian_link_5_0_b), 'link_6.0': (_jacobian_link_6_0_s, _jacobian_link_6_0_b), 'link_7.0': (_jacobian_link_7_0_s, _jacobian_link_7_0_b), 'link_7.0_tip': (_jacobian_link_7_0_tip_s, _jacobian_link_7_0_tip_b), 'link_8.0': (_jacobian_link_8_0_s, _jacobian_link_8_0_b), 'link_9.0': (_jacobian_link_9_0_s, _jacobian_link_9_0_b), 'palm_link': (_jacobian_palm_link_s, _jacobian_palm_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -313,7 +313,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 16))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 16), ((q, 16, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 16),), ((q, 16, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -336,7 +336,7 @@ def friction_params(p=P0):
         out = _empty((16, 3))
         s(p, out)
         return out
-    return _eval(s, b, (16, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -365,7 +365,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((16,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (16,), ((q, 16, 'q'), (qd, 16, 'qd'), (tau, 16, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((q, 16, 'q'), (qd, 16, 'qd'), (tau, 16, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -394,7 +394,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((16,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (16,), ((q, 16, 'q'), (qd, 16, 'qd'), (tau, 16, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((q, 16, 'q'), (qd, 16, 'qd'), (tau, 16, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -421,7 +421,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -446,7 +446,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 16, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 16, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'link_0.0': (_jacobian_dot_link_0_0_s, _jacobian_dot_link_0_0_b), 'link_1.0': (_jacobian_dot_link_1_0_s, _jacobian_dot_link_1_0_b), 'link_10.0': (_jacobian_dot_link_10_0_s, _jacobian_dot_link_10_0_b), 'link_11.0': (_jacobian_dot_link_11_0_s, _jacobian_dot_link_11_0_b), 'link_11.0_tip': (_jacobian_dot_link_11_0_tip_s, _jacobian_dot_link_11_0_tip_b), 'link_12.0': (_jacobian_dot_link_12_0_s, _jacobian_dot_link_12_0_b), 'link_13.0': (_jacobian_dot_link_13_0_s, _jacobian_dot_link_13_0_b), 'link_14.0': (_jacobian_dot_link_14_0_s, _jacobian_dot_link_14_0_b), 'link_15.0': (_jacobian_dot_link_15_0_s, _jacobian_dot_link_15_0_b), 'link_15.0_tip': (_jacobian_dot_link_15_0_tip_s, _jacobian_dot_link_15_0_tip_b), 'link_2.0': (_jacobian_dot_link_2_0_s, _jacobian_dot_link_2_0_b), 'link_3.0': (_jacobian_dot_link_3_0_s, _jacobian_dot_link_3_0_b), 'link_3.0_tip': (_jacobian_dot_link_3_0_tip_s, _jacobian_dot_link_3_0_tip_b), 'link_4.0': (_jacobian_dot_link_4_0_s, _jacobian_dot_link_4_0_b), 'link_5.0': (_jacobian_dot_link_5_0_s, _jacobian_dot_link_5_0_b), 'link_6.0': (_jacobian_dot_link_6_0_s, _jacobian_dot_link_6_0_b), 'link_7.0': (_jacobian_dot_link_7_0_s, _jacobian_dot_link_7_0_b), 'link_7.0_tip': (_jacobian_dot_link_7_0_tip_s, _jacobian_dot_link_7_0_tip_b), 'link_8.0': (_jacobian_dot_link_8_0_s, _jacobian_dot_link_8_0_b), 'link_9.0': (_jacobian_dot_link_9_0_s, _jacobian_dot_link_9_0_b), 'palm_link': (_jacobian_dot_palm_link_s, _jacobian_dot_palm_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -478,7 +478,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 16))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 16), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 16),), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'link_0.0': (_jacobian_dot_qd_link_0_0_s, _jacobian_dot_qd_link_0_0_b), 'link_1.0': (_jacobian_dot_qd_link_1_0_s, _jacobian_dot_qd_link_1_0_b), 'link_10.0': (_jacobian_dot_qd_link_10_0_s, _jacobian_dot_qd_link_10_0_b), 'link_11.0': (_jacobian_dot_qd_link_11_0_s, _jacobian_dot_qd_link_11_0_b), 'link_11.0_tip': (_jacobian_dot_qd_link_11_0_tip_s, _jacobian_dot_qd_link_11_0_tip_b), 'link_12.0': (_jacobian_dot_qd_link_12_0_s, _jacobian_dot_qd_link_12_0_b), 'link_13.0': (_jacobian_dot_qd_link_13_0_s, _jacobian_dot_qd_link_13_0_b), 'link_14.0': (_jacobian_dot_qd_link_14_0_s, _jacobian_dot_qd_link_14_0_b), 'link_15.0': (_jacobian_dot_qd_link_15_0_s, _jacobian_dot_qd_link_15_0_b), 'link_15.0_tip': (_jacobian_dot_qd_link_15_0_tip_s, _jacobian_dot_qd_link_15_0_tip_b), 'link_2.0': (_jacobian_dot_qd_link_2_0_s, _jacobian_dot_qd_link_2_0_b), 'link_3.0': (_jacobian_dot_qd_link_3_0_s, _jacobian_dot_qd_link_3_0_b), 'link_3.0_tip': (_jacobian_dot_qd_link_3_0_tip_s, _jacobian_dot_qd_link_3_0_tip_b), 'link_4.0': (_jacobian_dot_qd_link_4_0_s, _jacobian_dot_qd_link_4_0_b), 'link_5.0': (_jacobian_dot_qd_link_5_0_s, _jacobian_dot_qd_link_5_0_b), 'link_6.0': (_jacobian_dot_qd_link_6_0_s, _jacobian_dot_qd_link_6_0_b), 'link_7.0': (_jacobian_dot_qd_link_7_0_s, _jacobian_dot_qd_link_7_0_b), 'link_7.0_tip': (_jacobian_dot_qd_link_7_0_tip_s, _jacobian_dot_qd_link_7_0_tip_b), 'link_8.0': (_jacobian_dot_qd_link_8_0_s, _jacobian_dot_qd_link_8_0_b), 'link_9.0': (_jacobian_dot_qd_link_9_0_s, _jacobian_dot_qd_link_9_0_b), 'palm_link': (_jacobian_dot_qd_palm_link_s, _jacobian_dot_qd_palm_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -510,7 +510,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 16, 'q'), (qd, 16, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -541,7 +541,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((16, 192))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (16, 192), ((q, 16, 'q'), (qd, 16, 'qd'), (qdr, 16, 'qdr'), (qddr, 16, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 192),), ((q, 16, 'q'), (qd, 16, 'qd'), (qdr, 16, 'qdr'), (qddr, 16, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -564,7 +564,7 @@ def theta_d(p=P0):
         out = _empty((192,))
         s(p, out)
         return out
-    return _eval(s, b, (192,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((192,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -595,7 +595,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((16, 126))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (16, 126), ((q, 16, 'q'), (qd, 16, 'qd'), (qdr, 16, 'qdr'), (qddr, 16, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 126),), ((q, 16, 'q'), (qd, 16, 'qd'), (qdr, 16, 'qdr'), (qddr, 16, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -618,7 +618,7 @@ def theta_base(p=P0):
         out = _empty((126,))
         s(p, out)
         return out
-    return _eval(s, b, (126,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((126,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -643,7 +643,7 @@ def Yg(q, p=P0):
         out = _empty((16, 64))
         s(q, p, out)
         return out
-    return _eval(s, b, (16, 64), ((q, 16, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((16, 64),), ((q, 16, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -666,4 +666,4 @@ def theta_g(p=P0):
         out = _empty((64,))
         s(p, out)
         return out
-    return _eval(s, b, (64,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((64,),), ((p, NP, 'p'),), _real)

@@ -87,7 +87,7 @@ def M(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -114,7 +114,7 @@ def C(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -139,7 +139,7 @@ def G(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -168,7 +168,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -193,7 +193,7 @@ def friction(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base_link': (_fk_base_link_s, _fk_base_link_b), 'finger_base_link': (_fk_finger_base_link_s, _fk_finger_base_link_b), 'finger_lower_link': (_fk_finger_lower_link_s, _fk_finger_lower_link_b), 'finger_middle_link': (_fk_finger_middle_link_s, _fk_finger_middle_link_b), 'finger_tip_link': (_fk_finger_tip_link_s, _fk_finger_tip_link_b), 'finger_upper_link': (_fk_finger_upper_link_s, _fk_finger_upper_link_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -223,7 +223,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base_link': (_jacobian_base_link_s, _jacobian_base_link_b), 'finger_base_link': (_jacobian_finger_base_link_s, _jacobian_finger_base_link_b), 'finger_lower_link': (_jacobian_finger_lower_link_s, _jacobian_finger_lower_link_b), 'finger_middle_link': (_jacobian_finger_middle_link_s, _jacobian_finger_middle_link_b), 'finger_tip_link': (_jacobian_finger_tip_link_s, _jacobian_finger_tip_link_b), 'finger_upper_link': (_jacobian_finger_upper_link_s, _jacobian_finger_upper_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -253,7 +253,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -276,7 +276,7 @@ def friction_params(p=P0):
         out = _empty((3, 3))
         s(p, out)
         return out
-    return _eval(s, b, (3, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -305,7 +305,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -334,7 +334,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -361,7 +361,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -386,7 +386,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base_link': (_jacobian_dot_base_link_s, _jacobian_dot_base_link_b), 'finger_base_link': (_jacobian_dot_finger_base_link_s, _jacobian_dot_finger_base_link_b), 'finger_lower_link': (_jacobian_dot_finger_lower_link_s, _jacobian_dot_finger_lower_link_b), 'finger_middle_link': (_jacobian_dot_finger_middle_link_s, _jacobian_dot_finger_middle_link_b), 'finger_tip_link': (_jacobian_dot_finger_tip_link_s, _jacobian_dot_finger_tip_link_b), 'finger_upper_link': (_jacobian_dot_finger_upper_link_s, _jacobian_dot_finger_upper_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -418,7 +418,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base_link': (_jacobian_dot_qd_base_link_s, _jacobian_dot_qd_base_link_b), 'finger_base_link': (_jacobian_dot_qd_finger_base_link_s, _jacobian_dot_qd_finger_base_link_b), 'finger_lower_link': (_jacobian_dot_qd_finger_lower_link_s, _jacobian_dot_qd_finger_lower_link_b), 'finger_middle_link': (_jacobian_dot_qd_finger_middle_link_s, _jacobian_dot_qd_finger_middle_link_b), 'finger_tip_link': (_jacobian_dot_qd_finger_tip_link_s, _jacobian_dot_qd_finger_tip_link_b), 'finger_upper_link': (_jacobian_dot_qd_finger_upper_link_s, _jacobian_dot_qd_finger_upper_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -450,7 +450,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -481,7 +481,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 30))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 30), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 30),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -504,7 +504,7 @@ def theta_d(p=P0):
         out = _empty((30,))
         s(p, out)
         return out
-    return _eval(s, b, (30,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((30,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -535,7 +535,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 17))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 17), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 17),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -558,7 +558,7 @@ def theta_base(p=P0):
         out = _empty((17,))
         s(p, out)
         return out
-    return _eval(s, b, (17,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((17,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -583,7 +583,7 @@ def Yg(q, p=P0):
         out = _empty((3, 12))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 12), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 12),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -606,4 +606,4 @@ def theta_g(p=P0):
         out = _empty((12,))
         s(p, out)
         return out
-    return _eval(s, b, (12,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((p, NP, 'p'),), _real)

@@ -115,7 +115,7 @@ def M(q, p=P0):
         out = _empty((7, 7))
         s(q, p, out)
         return out
-    return _eval(s, b, (7, 7), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 7),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -142,7 +142,7 @@ def C(q, qd, p=P0):
         out = _empty((7, 7))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (7, 7), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 7),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -167,7 +167,7 @@ def G(q, p=P0):
         out = _empty((7,))
         s(q, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -196,7 +196,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((7,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (qdd, 7, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdd, 7, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -221,7 +221,7 @@ def friction(qd, p=P0):
         out = _empty((7,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (7,), ((qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'panda_hand': (_fk_panda_hand_s, _fk_panda_hand_b), 'panda_hand_tcp': (_fk_panda_hand_tcp_s, _fk_panda_hand_tcp_b), 'panda_leftfinger': (_fk_panda_leftfinger_s, _fk_panda_leftfinger_b), 'panda_link0': (_fk_panda_link0_s, _fk_panda_link0_b), 'panda_link1': (_fk_panda_link1_s, _fk_panda_link1_b), 'panda_link2': (_fk_panda_link2_s, _fk_panda_link2_b), 'panda_link3': (_fk_panda_link3_s, _fk_panda_link3_b), 'panda_link4': (_fk_panda_link4_s, _fk_panda_link4_b), 'panda_link5': (_fk_panda_link5_s, _fk_panda_link5_b), 'panda_link6': (_fk_panda_link6_s, _fk_panda_link6_b), 'panda_link7': (_fk_panda_link7_s, _fk_panda_link7_b), 'panda_link8': (_fk_panda_link8_s, _fk_panda_link8_b), 'panda_rightfinger': (_fk_panda_rightfinger_s, _fk_panda_rightfinger_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -251,7 +251,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'panda_hand': (_jacobian_panda_hand_s, _jacobian_panda_hand_b), 'panda_hand_tcp': (_jacobian_panda_hand_tcp_s, _jacobian_panda_hand_tcp_b), 'panda_leftfinger': (_jacobian_panda_leftfinger_s, _jacobian_panda_leftfinger_b), 'panda_link0': (_jacobian_panda_link0_s, _jacobian_panda_link0_b), 'panda_link1': (_jacobian_panda_link1_s, _jacobian_panda_link1_b), 'panda_link2': (_jacobian_panda_link2_s, _jacobian_panda_link2_b), 'panda_link3': (_jacobian_panda_link3_s, _jacobian_panda_link3_b), 'panda_link4': (_jacobian_panda_link4_s, _jacobian_panda_link4_b), 'panda_link5': (_jacobian_panda_link5_s, _jacobian_panda_link5_b), 'panda_link6': (_jacobian_panda_link6_s, _jacobian_panda_link6_b), 'panda_link7': (_jacobian_panda_link7_s, _jacobian_panda_link7_b), 'panda_link8': (_jacobian_panda_link8_s, _jacobian_panda_link8_b), 'panda_rightfinger': (_jacobian_panda_rightfinger_s, _jacobian_panda_rightfinger_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -281,7 +281,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 7))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 7), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 7),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -304,7 +304,7 @@ def friction_params(p=P0):
         out = _empty((7, 3))
         s(p, out)
         return out
-    return _eval(s, b, (7, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -333,7 +333,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((7,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -362,7 +362,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((7,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -389,7 +389,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -414,7 +414,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 7, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 7, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'panda_hand': (_jacobian_dot_panda_hand_s, _jacobian_dot_panda_hand_b), 'panda_hand_tcp': (_jacobian_dot_panda_hand_tcp_s, _jacobian_dot_panda_hand_tcp_b), 'panda_leftfinger': (_jacobian_dot_panda_leftfinger_s, _jacobian_dot_panda_leftfinger_b), 'panda_link0': (_jacobian_dot_panda_link0_s, _jacobian_dot_panda_link0_b), 'panda_link1': (_jacobian_dot_panda_link1_s, _jacobian_dot_panda_link1_b), 'panda_link2': (_jacobian_dot_panda_link2_s, _jacobian_dot_panda_link2_b), 'panda_link3': (_jacobian_dot_panda_link3_s, _jacobian_dot_panda_link3_b), 'panda_link4': (_jacobian_dot_panda_link4_s, _jacobian_dot_panda_link4_b), 'panda_link5': (_jacobian_dot_panda_link5_s, _jacobian_dot_panda_link5_b), 'panda_link6': (_jacobian_dot_panda_link6_s, _jacobian_dot_panda_link6_b), 'panda_link7': (_jacobian_dot_panda_link7_s, _jacobian_dot_panda_link7_b), 'panda_link8': (_jacobian_dot_panda_link8_s, _jacobian_dot_panda_link8_b), 'panda_rightfinger': (_jacobian_dot_panda_rightfinger_s, _jacobian_dot_panda_rightfinger_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -446,7 +446,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 7))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 7), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 7),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'panda_hand': (_jacobian_dot_qd_panda_hand_s, _jacobian_dot_qd_panda_hand_b), 'panda_hand_tcp': (_jacobian_dot_qd_panda_hand_tcp_s, _jacobian_dot_qd_panda_hand_tcp_b), 'panda_leftfinger': (_jacobian_dot_qd_panda_leftfinger_s, _jacobian_dot_qd_panda_leftfinger_b), 'panda_link0': (_jacobian_dot_qd_panda_link0_s, _jacobian_dot_qd_panda_link0_b), 'panda_link1': (_jacobian_dot_qd_panda_link1_s, _jacobian_dot_qd_panda_link1_b), 'panda_link2': (_jacobian_dot_qd_panda_link2_s, _jacobian_dot_qd_panda_link2_b), 'panda_link3': (_jacobian_dot_qd_panda_link3_s, _jacobian_dot_qd_panda_link3_b), 'panda_link4': (_jacobian_dot_qd_panda_link4_s, _jacobian_dot_qd_panda_link4_b), 'panda_link5': (_jacobian_dot_qd_panda_link5_s, _jacobian_dot_qd_panda_link5_b), 'panda_link6': (_jacobian_dot_qd_panda_link6_s, _jacobian_dot_qd_panda_link6_b), 'panda_link7': (_jacobian_dot_qd_panda_link7_s, _jacobian_dot_qd_panda_link7_b), 'panda_link8': (_jacobian_dot_qd_panda_link8_s, _jacobian_dot_qd_panda_link8_b), 'panda_rightfinger': (_jacobian_dot_qd_panda_rightfinger_s, _jacobian_dot_qd_panda_rightfinger_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -478,7 +478,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -509,7 +509,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((7, 77))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (7, 77), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 77),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -532,7 +532,7 @@ def theta_d(p=P0):
         out = _empty((77,))
         s(p, out)
         return out
-    return _eval(s, b, (77,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((77,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -563,7 +563,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((7, 50))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (7, 50), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 50),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -586,7 +586,7 @@ def theta_base(p=P0):
         out = _empty((50,))
         s(p, out)
         return out
-    return _eval(s, b, (50,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((50,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -611,7 +611,7 @@ def Yg(q, p=P0):
         out = _empty((7, 28))
         s(q, p, out)
         return out
-    return _eval(s, b, (7, 28), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 28),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -634,4 +634,4 @@ def theta_g(p=P0):
         out = _empty((28,))
         s(p, out)
         return out
-    return _eval(s, b, (28,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((28,),), ((p, NP, 'p'),), _real)

@@ -162,7 +162,7 @@ def M(q, p=P0):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -189,7 +189,7 @@ def C(q, qd, p=P0):
         out = _empty((4, 4))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -214,7 +214,7 @@ def G(q, p=P0):
         out = _empty((4,))
         s(q, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -243,7 +243,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((4,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (qdd, 4, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdd, 4, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -268,7 +268,7 @@ def friction(qd, p=P0):
         out = _empty((4,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (4,), ((qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'distal_link': (_fk_distal_link_s, _fk_distal_link_b), 'middle_link': (_fk_middle_link_s, _fk_middle_link_b), 'pitch_link': (_fk_pitch_link_s, _fk_pitch_link_b), 'tip': (_fk_tip_s, _fk_tip_b), 'yaw_link': (_fk_yaw_link_s, _fk_yaw_link_b)}
@@ -298,7 +298,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'distal_link': (_jacobian_distal_link_s, _jacobian_distal_link_b), 'middle_link': (_jacobian_middle_link_s, _jacobian_middle_link_b), 'pitch_link': (_jacobian_pitch_link_s, _jacobian_pitch_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b), 'yaw_link': (_jacobian_yaw_link_s, _jacobian_yaw_link_b)}
@@ -328,7 +328,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def M_reduced(q, p=P0):
@@ -353,7 +353,7 @@ def M_reduced(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C_reduced(q, qd, p=P0):
@@ -380,7 +380,7 @@ def C_reduced(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G_reduced(q, p=P0):
@@ -405,7 +405,7 @@ def G_reduced(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau_reduced(q, qd, qdd, p=P0):
@@ -434,7 +434,7 @@ def tau_reduced(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction_reduced(qd, p=P0):
@@ -459,7 +459,7 @@ def friction_reduced(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_REDUCED_BY_FRAME = {'base': (_fk_base_reduced_s, _fk_base_reduced_b), 'distal_link': (_fk_distal_link_reduced_s, _fk_distal_link_reduced_b), 'middle_link': (_fk_middle_link_reduced_s, _fk_middle_link_reduced_b), 'pitch_link': (_fk_pitch_link_reduced_s, _fk_pitch_link_reduced_b), 'tip': (_fk_tip_reduced_s, _fk_tip_reduced_b), 'yaw_link': (_fk_yaw_link_reduced_s, _fk_yaw_link_reduced_b)}
@@ -489,7 +489,7 @@ def fk_reduced(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_REDUCED_BY_FRAME = {'base': (_jacobian_base_reduced_s, _jacobian_base_reduced_b), 'distal_link': (_jacobian_distal_link_reduced_s, _jacobian_distal_link_reduced_b), 'middle_link': (_jacobian_middle_link_reduced_s, _jacobian_middle_link_reduced_b), 'pitch_link': (_jacobian_pitch_link_reduced_s, _jacobian_pitch_link_reduced_b), 'tip': (_jacobian_tip_reduced_s, _jacobian_tip_reduced_b), 'yaw_link': (_jacobian_yaw_link_reduced_s, _jacobian_yaw_link_reduced_b)}
@@ -519,7 +519,7 @@ def jacobian_reduced(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def M_drive(q, p=P0):
@@ -544,7 +544,7 @@ def M_drive(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C_drive(q, qd, p=P0):
@@ -571,7 +571,7 @@ def C_drive(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G_drive(q, p=P0):
@@ -596,7 +596,7 @@ def G_drive(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau_drive(q, qd, qdd, p=P0):
@@ -625,7 +625,7 @@ def tau_drive(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction_drive(qd, p=P0):
@@ -650,7 +650,7 @@ def friction_drive(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_DRIVE_BY_FRAME = {'base': (_fk_base_drive_s, _fk_base_drive_b), 'distal_link': (_fk_distal_link_drive_s, _fk_distal_link_drive_b), 'middle_link': (_fk_middle_link_drive_s, _fk_middle_link_drive_b), 'pitch_link': (_fk_pitch_link_drive_s, _fk_pitch_link_drive_b), 'tip': (_fk_tip_drive_s, _fk_tip_drive_b), 'yaw_link': (_fk_yaw_link_drive_s, _fk_yaw_link_drive_b)}
@@ -680,7 +680,7 @@ def fk_drive(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DRIVE_BY_FRAME = {'base': (_jacobian_base_drive_s, _jacobian_base_drive_b), 'distal_link': (_jacobian_distal_link_drive_s, _jacobian_distal_link_drive_b), 'middle_link': (_jacobian_middle_link_drive_s, _jacobian_middle_link_drive_b), 'pitch_link': (_jacobian_pitch_link_drive_s, _jacobian_pitch_link_drive_b), 'tip': (_jacobian_tip_drive_s, _jacobian_tip_drive_b), 'yaw_link': (_jacobian_yaw_link_drive_s, _jacobian_yaw_link_drive_b)}
@@ -710,7 +710,7 @@ def jacobian_drive(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -733,7 +733,7 @@ def friction_params(p=P0):
         out = _empty((4, 3))
         s(p, out)
         return out
-    return _eval(s, b, (4, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 3),), ((p, NP, 'p'),), _real)
 
 
 def motor_friction_params(p=P0):
@@ -756,7 +756,7 @@ def motor_friction_params(p=P0):
         out = _empty((3, 3))
         s(p, out)
         return out
-    return _eval(s, b, (3, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -785,7 +785,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((4,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -814,7 +814,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((4,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -841,7 +841,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -866,7 +866,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 4, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 4, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'distal_link': (_jacobian_dot_distal_link_s, _jacobian_dot_distal_link_b), 'middle_link': (_jacobian_dot_middle_link_s, _jacobian_dot_middle_link_b), 'pitch_link': (_jacobian_dot_pitch_link_s, _jacobian_dot_pitch_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b), 'yaw_link': (_jacobian_dot_yaw_link_s, _jacobian_dot_yaw_link_b)}
@@ -898,7 +898,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 4))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 4), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 4),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'distal_link': (_jacobian_dot_qd_distal_link_s, _jacobian_dot_qd_distal_link_b), 'middle_link': (_jacobian_dot_qd_middle_link_s, _jacobian_dot_qd_middle_link_b), 'pitch_link': (_jacobian_dot_qd_pitch_link_s, _jacobian_dot_qd_pitch_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b), 'yaw_link': (_jacobian_dot_qd_yaw_link_s, _jacobian_dot_qd_yaw_link_b)}
@@ -930,7 +930,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_reduced(q, qd, tau, p=P0):
@@ -959,7 +959,7 @@ def forward_dynamics_reduced(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
@@ -988,7 +988,7 @@ def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy_reduced(q, qd, p=P0):
@@ -1015,7 +1015,7 @@ def kinetic_energy_reduced(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy_reduced(q, p=P0):
@@ -1040,7 +1040,7 @@ def potential_energy_reduced(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_jacobian_dot_base_reduced_s, _jacobian_dot_base_reduced_b), 'distal_link': (_jacobian_dot_distal_link_reduced_s, _jacobian_dot_distal_link_reduced_b), 'middle_link': (_jacobian_dot_middle_link_reduced_s, _jacobian_dot_middle_link_reduced_b), 'pitch_link': (_jacobian_dot_pitch_link_reduced_s, _jacobian_dot_pitch_link_reduced_b), 'tip': (_jacobian_dot_tip_reduced_s, _jacobian_dot_tip_reduced_b), 'yaw_link': (_jacobian_dot_yaw_link_reduced_s, _jacobian_dot_yaw_link_reduced_b)}
@@ -1072,7 +1072,7 @@ def jacobian_dot_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_REDUCED_BY_FRAME = {'base': (_jacobian_dot_qd_base_reduced_s, _jacobian_dot_qd_base_reduced_b), 'distal_link': (_jacobian_dot_qd_distal_link_reduced_s, _jacobian_dot_qd_distal_link_reduced_b), 'middle_link': (_jacobian_dot_qd_middle_link_reduced_s, _jacobian_dot_qd_middle_link_reduced_b), 'pitch_link': (_jacobian_dot_qd_pitch_link_reduced_s, _jacobian_dot_qd_pitch_link_reduced_b), 'tip': (_jacobian_dot_qd_tip_reduced_s, _jacobian_dot_qd_tip_reduced_b), 'yaw_link': (_jacobian_dot_qd_yaw_link_reduced_s, _jacobian_dot_qd_yaw_link_reduced_b)}
@@ -1104,7 +1104,7 @@ def jacobian_dot_qd_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_drive(q, qd, tau, p=P0):
@@ -1133,7 +1133,7 @@ def forward_dynamics_drive(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
@@ -1162,7 +1162,7 @@ def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy_drive(q, qd, p=P0):
@@ -1189,7 +1189,7 @@ def kinetic_energy_drive(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy_drive(q, p=P0):
@@ -1214,7 +1214,7 @@ def potential_energy_drive(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_DRIVE_BY_FRAME = {'base': (_jacobian_dot_base_drive_s, _jacobian_dot_base_drive_b), 'distal_link': (_jacobian_dot_distal_link_drive_s, _jacobian_dot_distal_link_drive_b), 'middle_link': (_jacobian_dot_middle_link_drive_s, _jacobian_dot_middle_link_drive_b), 'pitch_link': (_jacobian_dot_pitch_link_drive_s, _jacobian_dot_pitch_link_drive_b), 'tip': (_jacobian_dot_tip_drive_s, _jacobian_dot_tip_drive_b), 'yaw_link': (_jacobian_dot_yaw_link_drive_s, _jacobian_dot_yaw_link_drive_b)}
@@ -1246,7 +1246,7 @@ def jacobian_dot_drive(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_DRIVE_BY_FRAME = {'base': (_jacobian_dot_qd_base_drive_s, _jacobian_dot_qd_base_drive_b), 'distal_link': (_jacobian_dot_qd_distal_link_drive_s, _jacobian_dot_qd_distal_link_drive_b), 'middle_link': (_jacobian_dot_qd_middle_link_drive_s, _jacobian_dot_qd_middle_link_drive_b), 'pitch_link': (_jacobian_dot_qd_pitch_link_drive_s, _jacobian_dot_qd_pitch_link_drive_b), 'tip': (_jacobian_dot_qd_tip_drive_s, _jacobian_dot_qd_tip_drive_b), 'yaw_link': (_jacobian_dot_qd_yaw_link_drive_s, _jacobian_dot_qd_yaw_link_drive_b)}
@@ -1278,7 +1278,7 @@ def jacobian_dot_qd_drive(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -1309,7 +1309,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((4, 46))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (4, 46), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 46),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -1332,7 +1332,7 @@ def theta_d(p=P0):
         out = _empty((46,))
         s(p, out)
         return out
-    return _eval(s, b, (46,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((46,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -1363,7 +1363,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((4, 28))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (4, 28), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 28),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -1386,7 +1386,7 @@ def theta_base(p=P0):
         out = _empty((28,))
         s(p, out)
         return out
-    return _eval(s, b, (28,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((28,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -1411,7 +1411,7 @@ def Yg(q, p=P0):
         out = _empty((4, 16))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 16), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 16),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -1434,7 +1434,7 @@ def theta_g(p=P0):
         out = _empty((16,))
         s(p, out)
         return out
-    return _eval(s, b, (16,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_reduced(q, qd, qdr, qddr, p=P0):
@@ -1465,7 +1465,7 @@ def Yd_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 46))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 46), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 46),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d_reduced(p=P0):
@@ -1488,7 +1488,7 @@ def theta_d_reduced(p=P0):
         out = _empty((46,))
         s(p, out)
         return out
-    return _eval(s, b, (46,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((46,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
@@ -1519,7 +1519,7 @@ def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 26))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 26), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 26),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base_reduced(p=P0):
@@ -1542,7 +1542,7 @@ def theta_base_reduced(p=P0):
         out = _empty((26,))
         s(p, out)
         return out
-    return _eval(s, b, (26,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((26,),), ((p, NP, 'p'),), _real)
 
 
 def Yg_reduced(q, p=P0):
@@ -1567,7 +1567,7 @@ def Yg_reduced(q, p=P0):
         out = _empty((3, 16))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 16), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 16),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g_reduced(p=P0):
@@ -1590,7 +1590,7 @@ def theta_g_reduced(p=P0):
         out = _empty((16,))
         s(p, out)
         return out
-    return _eval(s, b, (16,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_drive(q, qd, qdr, qddr, p=P0):
@@ -1621,7 +1621,7 @@ def Yd_drive(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 50))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 50), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 50),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d_drive(p=P0):
@@ -1644,7 +1644,7 @@ def theta_d_drive(p=P0):
         out = _empty((50,))
         s(p, out)
         return out
-    return _eval(s, b, (50,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((50,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base_drive(q, qd, qdr, qddr, p=P0):
@@ -1675,7 +1675,7 @@ def Yd_base_drive(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 30))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 30), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 30),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base_drive(p=P0):
@@ -1698,7 +1698,7 @@ def theta_base_drive(p=P0):
         out = _empty((30,))
         s(p, out)
         return out
-    return _eval(s, b, (30,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((30,),), ((p, NP, 'p'),), _real)
 
 
 def Yg_drive(q, p=P0):
@@ -1723,7 +1723,7 @@ def Yg_drive(q, p=P0):
         out = _empty((3, 16))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 16), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 16),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g_drive(p=P0):
@@ -1746,4 +1746,4 @@ def theta_g_drive(p=P0):
         out = _empty((16,))
         s(p, out)
         return out
-    return _eval(s, b, (16,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((16,),), ((p, NP, 'p'),), _real)

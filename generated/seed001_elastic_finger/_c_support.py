@@ -303,8 +303,8 @@ class Library:
 
         return call
 
-    def batch(self, kernel: str, n_inputs: int):
-        """``f(n, [(array, step), ...], out)`` calling ``<name>_<kernel>_batch``.
+    def batch(self, kernel: str, n_inputs: int, n_outputs: int = 1):
+        """``f(n, [(array, step), ...], outs)`` calling ``<name>_<kernel>_batch``.
 
         Parameters
         ----------
@@ -312,21 +312,24 @@ class Library:
             The routine's name.
         n_inputs : int
             Number of inputs.
+        n_outputs : int
+            Number of outputs.
 
         Returns
         -------
         callable
-            ``f(n, [(array, step), ...], out)``; a step of 0 shares the input across the ``n`` states.
+            ``f(n, [(array, step), ...], outs)``; a step of 0 shares the input across the ``n``
+            states; ``outs`` is the list of output arrays.
         """
         fn = getattr(self.dll, f"{self.name}_{kernel}_batch")
-        fn.argtypes = [ctypes.c_size_t] + [ctypes.c_void_p, ctypes.c_size_t] * n_inputs + [ctypes.c_void_p]
+        fn.argtypes = [ctypes.c_size_t] + [ctypes.c_void_p, ctypes.c_size_t] * n_inputs + [ctypes.c_void_p] * n_outputs
         fn.restype = None
 
-        def call(n, inputs, out):
+        def call(n, inputs, outs):
             args = []
             for a, step in inputs:
                 args += [a.ctypes.data, step]
-            fn(n, *args, out.ctypes.data)
+            fn(n, *args, *[o.ctypes.data for o in outs])
 
         return call
 
@@ -334,7 +337,7 @@ class Library:
 _F8 = np.dtype(np.float64)
 
 
-def evaluate(single, batch, shape, args, check):
+def evaluate(single, batch, shapes, args, check):
     """General path of a C-backed function: ``args`` = ((value, size, name), ...).
 
     ``check(value, size, name)`` is the package's NumPy argument check (``_support.real_array``),
@@ -348,8 +351,8 @@ def evaluate(single, batch, shape, args, check):
         The single-state kernel call (see :meth:`Library.single`).
     batch : callable
         The batched kernel call (see :meth:`Library.batch`).
-    shape : tuple of int
-        Shape of one state's result.
+    shapes : tuple of tuple of int
+        Shape of one state's result, per output.
     args : sequence of tuple
         ``(value, size, name)`` of every input.
     check : callable
@@ -357,23 +360,21 @@ def evaluate(single, batch, shape, args, check):
 
     Returns
     -------
-    numpy.ndarray
-        The result, of shape ``shape`` or ``lead + shape`` for leading dimensions ``lead``.
+    numpy.ndarray or tuple of numpy.ndarray
+        The result (a tuple for several outputs), each of shape ``shape`` or ``lead + shape`` for
+        leading dimensions ``lead``.
     """
     arrays, single_state = [], True
     for v, n, name in args:
         a = np.ascontiguousarray(check(v, n, name), dtype=_F8)
         arrays.append(a)
         single_state = single_state and a.ndim == 1
-    if single_state:
-        out = np.empty(shape)
-        single(*arrays, out)
-        return out
-    lead = np.broadcast_shapes(*[a.shape[:-1] for a in arrays])
-    out = np.empty(lead + tuple(shape))
+    lead = () if single_state else np.broadcast_shapes(*[a.shape[:-1] for a in arrays])
+    outs = [np.empty(lead + tuple(shape)) for shape in shapes]
+    result = outs[0] if len(outs) == 1 else tuple(outs)
     if not lead:
-        single(*arrays, out)
-        return out
+        single(*arrays, *outs)
+        return result
     count = int(np.prod(lead))
     inputs = []
     for a in arrays:
@@ -383,8 +384,8 @@ def evaluate(single, batch, shape, args, check):
             if a.shape[:-1] != lead:
                 a = np.ascontiguousarray(np.broadcast_to(a, lead + a.shape[-1:]))
             inputs.append((a, a.shape[-1]))
-    batch(count, inputs, out)
-    return out
+    batch(count, inputs, outs)
+    return result
 
 
 def package_library(module_file: str, name: str) -> Library:

@@ -118,7 +118,7 @@ def M(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -145,7 +145,7 @@ def C(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -170,7 +170,7 @@ def G(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -199,7 +199,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -224,7 +224,7 @@ def friction(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'middle_link': (_fk_middle_link_s, _fk_middle_link_b), 'pitch_link': (_fk_pitch_link_s, _fk_pitch_link_b), 'tip': (_fk_tip_s, _fk_tip_b), 'yaw_link': (_fk_yaw_link_s, _fk_yaw_link_b)}
@@ -254,7 +254,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'middle_link': (_jacobian_middle_link_s, _jacobian_middle_link_b), 'pitch_link': (_jacobian_pitch_link_s, _jacobian_pitch_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b), 'yaw_link': (_jacobian_yaw_link_s, _jacobian_yaw_link_b)}
@@ -284,7 +284,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def M_drive(q, p=P0):
@@ -309,7 +309,7 @@ def M_drive(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C_drive(q, qd, p=P0):
@@ -336,7 +336,7 @@ def C_drive(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G_drive(q, p=P0):
@@ -361,7 +361,7 @@ def G_drive(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau_drive(q, qd, qdd, p=P0):
@@ -390,7 +390,7 @@ def tau_drive(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction_drive(qd, p=P0):
@@ -415,7 +415,7 @@ def friction_drive(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_DRIVE_BY_FRAME = {'base': (_fk_base_drive_s, _fk_base_drive_b), 'middle_link': (_fk_middle_link_drive_s, _fk_middle_link_drive_b), 'pitch_link': (_fk_pitch_link_drive_s, _fk_pitch_link_drive_b), 'tip': (_fk_tip_drive_s, _fk_tip_drive_b), 'yaw_link': (_fk_yaw_link_drive_s, _fk_yaw_link_drive_b)}
@@ -445,7 +445,7 @@ def fk_drive(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DRIVE_BY_FRAME = {'base': (_jacobian_base_drive_s, _jacobian_base_drive_b), 'middle_link': (_jacobian_middle_link_drive_s, _jacobian_middle_link_drive_b), 'pitch_link': (_jacobian_pitch_link_drive_s, _jacobian_pitch_link_drive_b), 'tip': (_jacobian_tip_drive_s, _jacobian_tip_drive_b), 'yaw_link': (_jacobian_yaw_link_drive_s, _jacobian_yaw_link_drive_b)}
@@ -475,7 +475,7 @@ def jacobian_drive(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -498,7 +498,7 @@ def friction_params(p=P0):
         out = _empty((3, 3))
         s(p, out)
         return out
-    return _eval(s, b, (3, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((p, NP, 'p'),), _real)
 
 
 def motor_friction_params(p=P0):
@@ -521,7 +521,7 @@ def motor_friction_params(p=P0):
         out = _empty((3, 3))
         s(p, out)
         return out
-    return _eval(s, b, (3, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((p, NP, 'p'),), _real)
 
 
 def elastic_params(p=P0):
@@ -544,7 +544,7 @@ def elastic_params(p=P0):
         out = _empty((3, 3))
         s(p, out)
         return out
-    return _eval(s, b, (3, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -573,7 +573,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -602,7 +602,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -629,7 +629,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -654,7 +654,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'middle_link': (_jacobian_dot_middle_link_s, _jacobian_dot_middle_link_b), 'pitch_link': (_jacobian_dot_pitch_link_s, _jacobian_dot_pitch_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b), 'yaw_link': (_jacobian_dot_yaw_link_s, _jacobian_dot_yaw_link_b)}
@@ -686,7 +686,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'middle_link': (_jacobian_dot_qd_middle_link_s, _jacobian_dot_qd_middle_link_b), 'pitch_link': (_jacobian_dot_qd_pitch_link_s, _jacobian_dot_qd_pitch_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b), 'yaw_link': (_jacobian_dot_qd_yaw_link_s, _jacobian_dot_qd_yaw_link_b)}
@@ -718,7 +718,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_drive(q, qd, tau, p=P0):
@@ -747,7 +747,7 @@ def forward_dynamics_drive(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
@@ -776,7 +776,7 @@ def forward_dynamics_nofriction_drive(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy_drive(q, qd, p=P0):
@@ -803,7 +803,7 @@ def kinetic_energy_drive(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy_drive(q, p=P0):
@@ -828,7 +828,7 @@ def potential_energy_drive(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_DRIVE_BY_FRAME = {'base': (_jacobian_dot_base_drive_s, _jacobian_dot_base_drive_b), 'middle_link': (_jacobian_dot_middle_link_drive_s, _jacobian_dot_middle_link_drive_b), 'pitch_link': (_jacobian_dot_pitch_link_drive_s, _jacobian_dot_pitch_link_drive_b), 'tip': (_jacobian_dot_tip_drive_s, _jacobian_dot_tip_drive_b), 'yaw_link': (_jacobian_dot_yaw_link_drive_s, _jacobian_dot_yaw_link_drive_b)}
@@ -860,7 +860,7 @@ def jacobian_dot_drive(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_DRIVE_BY_FRAME = {'base': (_jacobian_dot_qd_base_drive_s, _jacobian_dot_qd_base_drive_b), 'middle_link': (_jacobian_dot_qd_middle_link_drive_s, _jacobian_dot_qd_middle_link_drive_b), 'pitch_link': (_jacobian_dot_qd_pitch_link_drive_s, _jacobian_dot_qd_pitch_link_drive_b), 'tip': (_jacobian_dot_qd_tip_drive_s, _jacobian_dot_qd_tip_drive_b), 'yaw_link': (_jacobian_dot_qd_yaw_link_drive_s, _jacobian_dot_qd_yaw_link_drive_b)}
@@ -892,7 +892,7 @@ def jacobian_dot_qd_drive(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def elastic_state_derivative(x, tau_m, p=P0):
@@ -919,7 +919,7 @@ def elastic_state_derivative(x, tau_m, p=P0):
         out = _empty((12,))
         s(x, tau_m, p, out)
         return out
-    return _eval(s, b, (12,), ((x, 12, 'x'), (tau_m, 3, 'tau_m'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((x, 12, 'x'), (tau_m, 3, 'tau_m'), (p, NP, 'p'),), _real)
 
 
 def elastic_state_derivative_nofriction(x, tau_m, tau_link, p=P0):
@@ -948,7 +948,7 @@ def elastic_state_derivative_nofriction(x, tau_m, tau_link, p=P0):
         out = _empty((12,))
         s(x, tau_m, tau_link, p, out)
         return out
-    return _eval(s, b, (12,), ((x, 12, 'x'), (tau_m, 3, 'tau_m'), (tau_link, 3, 'tau_link'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((x, 12, 'x'), (tau_m, 3, 'tau_m'), (tau_link, 3, 'tau_link'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -979,7 +979,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 32))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 32), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 32),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -1002,7 +1002,7 @@ def theta_d(p=P0):
         out = _empty((32,))
         s(p, out)
         return out
-    return _eval(s, b, (32,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((32,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -1033,7 +1033,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 19))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 19), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 19),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -1056,7 +1056,7 @@ def theta_base(p=P0):
         out = _empty((19,))
         s(p, out)
         return out
-    return _eval(s, b, (19,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((19,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -1081,7 +1081,7 @@ def Yg(q, p=P0):
         out = _empty((3, 12))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 12), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 12),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -1104,7 +1104,7 @@ def theta_g(p=P0):
         out = _empty((12,))
         s(p, out)
         return out
-    return _eval(s, b, (12,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_drive(q, qd, qdr, qddr, p=P0):
@@ -1135,7 +1135,7 @@ def Yd_drive(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 36))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 36), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 36),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d_drive(p=P0):
@@ -1158,7 +1158,7 @@ def theta_d_drive(p=P0):
         out = _empty((36,))
         s(p, out)
         return out
-    return _eval(s, b, (36,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((36,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base_drive(q, qd, qdr, qddr, p=P0):
@@ -1189,7 +1189,7 @@ def Yd_base_drive(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 23))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 23), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 23),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base_drive(p=P0):
@@ -1212,7 +1212,7 @@ def theta_base_drive(p=P0):
         out = _empty((23,))
         s(p, out)
         return out
-    return _eval(s, b, (23,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((23,),), ((p, NP, 'p'),), _real)
 
 
 def Yg_drive(q, p=P0):
@@ -1237,7 +1237,7 @@ def Yg_drive(q, p=P0):
         out = _empty((3, 12))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 12), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 12),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g_drive(p=P0):
@@ -1260,4 +1260,4 @@ def theta_g_drive(p=P0):
         out = _empty((12,))
         s(p, out)
         return out
-    return _eval(s, b, (12,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((p, NP, 'p'),), _real)

@@ -77,7 +77,7 @@ def M(q, p=P0):
         out = _empty((2, 2))
         s(q, p, out)
         return out
-    return _eval(s, b, (2, 2), ((q, 2, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 2),), ((q, 2, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -104,7 +104,7 @@ def C(q, qd, p=P0):
         out = _empty((2, 2))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (2, 2), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 2),), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -129,7 +129,7 @@ def G(q, p=P0):
         out = _empty((2,))
         s(q, p, out)
         return out
-    return _eval(s, b, (2,), ((q, 2, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((q, 2, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -158,7 +158,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((2,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (2,), ((q, 2, 'q'), (qd, 2, 'qd'), (qdd, 2, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((q, 2, 'q'), (qd, 2, 'qd'), (qdd, 2, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -183,7 +183,7 @@ def friction(qd, p=P0):
         out = _empty((2,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (2,), ((qd, 2, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((qd, 2, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'q1_link': (_fk_q1_link_s, _fk_q1_link_b), 'q2_link': (_fk_q2_link_s, _fk_q2_link_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -213,7 +213,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 2, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 2, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'q1_link': (_jacobian_q1_link_s, _jacobian_q1_link_b), 'q2_link': (_jacobian_q2_link_s, _jacobian_q2_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -243,7 +243,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 2))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 2), ((q, 2, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 2),), ((q, 2, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -266,7 +266,7 @@ def friction_params(p=P0):
         out = _empty((2, 3))
         s(p, out)
         return out
-    return _eval(s, b, (2, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -295,7 +295,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((2,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (2,), ((q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -324,7 +324,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((2,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (2,), ((q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((q, 2, 'q'), (qd, 2, 'qd'), (tau, 2, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -351,7 +351,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -376,7 +376,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 2, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 2, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'q1_link': (_jacobian_dot_q1_link_s, _jacobian_dot_q1_link_b), 'q2_link': (_jacobian_dot_q2_link_s, _jacobian_dot_q2_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -408,7 +408,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 2))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 2), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 2),), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'q1_link': (_jacobian_dot_qd_q1_link_s, _jacobian_dot_qd_q1_link_b), 'q2_link': (_jacobian_dot_qd_q2_link_s, _jacobian_dot_qd_q2_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -440,7 +440,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -471,7 +471,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((2, 20))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (2, 20), ((q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 20),), ((q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -494,7 +494,7 @@ def theta_d(p=P0):
         out = _empty((20,))
         s(p, out)
         return out
-    return _eval(s, b, (20,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((20,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -525,7 +525,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((2, 6))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (2, 6), ((q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 6),), ((q, 2, 'q'), (qd, 2, 'qd'), (qdr, 2, 'qdr'), (qddr, 2, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -548,7 +548,7 @@ def theta_base(p=P0):
         out = _empty((6,))
         s(p, out)
         return out
-    return _eval(s, b, (6,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -573,7 +573,7 @@ def Yg(q, p=P0):
         out = _empty((2, 8))
         s(q, p, out)
         return out
-    return _eval(s, b, (2, 8), ((q, 2, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((2, 8),), ((q, 2, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -596,7 +596,7 @@ def theta_g(p=P0):
         out = _empty((8,))
         s(p, out)
         return out
-    return _eval(s, b, (8,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((8,),), ((p, NP, 'p'),), _real)
 
 
 def Yk(q, qd, p=P0):
@@ -623,7 +623,7 @@ def Yk(q, qd, p=P0):
         out = _empty((3, 2))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 2), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 2),), ((q, 2, 'q'), (qd, 2, 'qd'), (p, NP, 'p'),), _real)
 
 
 def theta_k(p=P0):
@@ -646,4 +646,4 @@ def theta_k(p=P0):
         out = _empty((2,))
         s(p, out)
         return out
-    return _eval(s, b, (2,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((2,),), ((p, NP, 'p'),), _real)

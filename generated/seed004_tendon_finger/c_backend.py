@@ -123,7 +123,7 @@ def M(q, p=P0):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -150,7 +150,7 @@ def C(q, qd, p=P0):
         out = _empty((4, 4))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -175,7 +175,7 @@ def G(q, p=P0):
         out = _empty((4,))
         s(q, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -204,7 +204,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((4,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (qdd, 4, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdd, 4, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -229,7 +229,7 @@ def friction(qd, p=P0):
         out = _empty((4,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (4,), ((qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'j1_link': (_fk_j1_link_s, _fk_j1_link_b), 'j2_link': (_fk_j2_link_s, _fk_j2_link_b), 'j3_link': (_fk_j3_link_s, _fk_j3_link_b), 'j4_link': (_fk_j4_link_s, _fk_j4_link_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -259,7 +259,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'j1_link': (_jacobian_j1_link_s, _jacobian_j1_link_b), 'j2_link': (_jacobian_j2_link_s, _jacobian_j2_link_b), 'j3_link': (_jacobian_j3_link_s, _jacobian_j3_link_b), 'j4_link': (_jacobian_j4_link_s, _jacobian_j4_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -289,7 +289,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 4), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 4),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def M_reduced(q, p=P0):
@@ -314,7 +314,7 @@ def M_reduced(q, p=P0):
         out = _empty((3, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def C_reduced(q, qd, p=P0):
@@ -341,7 +341,7 @@ def C_reduced(q, qd, p=P0):
         out = _empty((3, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (3, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G_reduced(q, p=P0):
@@ -366,7 +366,7 @@ def G_reduced(q, p=P0):
         out = _empty((3,))
         s(q, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau_reduced(q, qd, qdd, p=P0):
@@ -395,7 +395,7 @@ def tau_reduced(q, qd, qdd, p=P0):
         out = _empty((3,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdd, 3, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction_reduced(qd, p=P0):
@@ -420,7 +420,7 @@ def friction_reduced(qd, p=P0):
         out = _empty((3,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (3,), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_REDUCED_BY_FRAME = {'base': (_fk_base_reduced_s, _fk_base_reduced_b), 'j1_link': (_fk_j1_link_reduced_s, _fk_j1_link_reduced_b), 'j2_link': (_fk_j2_link_reduced_s, _fk_j2_link_reduced_b), 'j3_link': (_fk_j3_link_reduced_s, _fk_j3_link_reduced_b), 'j4_link': (_fk_j4_link_reduced_s, _fk_j4_link_reduced_b), 'tip': (_fk_tip_reduced_s, _fk_tip_reduced_b)}
@@ -450,7 +450,7 @@ def fk_reduced(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_REDUCED_BY_FRAME = {'base': (_jacobian_base_reduced_s, _jacobian_base_reduced_b), 'j1_link': (_jacobian_j1_link_reduced_s, _jacobian_j1_link_reduced_b), 'j2_link': (_jacobian_j2_link_reduced_s, _jacobian_j2_link_reduced_b), 'j3_link': (_jacobian_j3_link_reduced_s, _jacobian_j3_link_reduced_b), 'j4_link': (_jacobian_j4_link_reduced_s, _jacobian_j4_link_reduced_b), 'tip': (_jacobian_tip_reduced_s, _jacobian_tip_reduced_b)}
@@ -480,7 +480,7 @@ def jacobian_reduced(q, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -503,7 +503,7 @@ def friction_params(p=P0):
         out = _empty((4, 3))
         s(p, out)
         return out
-    return _eval(s, b, (4, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 3),), ((p, NP, 'p'),), _real)
 
 
 def tendon_params(p=P0):
@@ -526,7 +526,7 @@ def tendon_params(p=P0):
         out = _empty((3, 4))
         s(p, out)
         return out
-    return _eval(s, b, (3, 4), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 4),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -555,7 +555,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((4,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -584,7 +584,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((4,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (4,), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4,),), ((q, 4, 'q'), (qd, 4, 'qd'), (tau, 4, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -611,7 +611,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -636,7 +636,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 4, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 4, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'j1_link': (_jacobian_dot_j1_link_s, _jacobian_dot_j1_link_b), 'j2_link': (_jacobian_dot_j2_link_s, _jacobian_dot_j2_link_b), 'j3_link': (_jacobian_dot_j3_link_s, _jacobian_dot_j3_link_b), 'j4_link': (_jacobian_dot_j4_link_s, _jacobian_dot_j4_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -668,7 +668,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 4))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 4), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 4),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'j1_link': (_jacobian_dot_qd_j1_link_s, _jacobian_dot_qd_j1_link_b), 'j2_link': (_jacobian_dot_qd_j2_link_s, _jacobian_dot_qd_j2_link_b), 'j3_link': (_jacobian_dot_qd_j3_link_s, _jacobian_dot_qd_j3_link_b), 'j4_link': (_jacobian_dot_qd_j4_link_s, _jacobian_dot_qd_j4_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -700,7 +700,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 4, 'q'), (qd, 4, 'qd'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_reduced(q, qd, tau, p=P0):
@@ -729,7 +729,7 @@ def forward_dynamics_reduced(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
@@ -758,7 +758,7 @@ def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
         out = _empty((3,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (3,), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3,),), ((q, 3, 'q'), (qd, 3, 'qd'), (tau, 3, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy_reduced(q, qd, p=P0):
@@ -785,7 +785,7 @@ def kinetic_energy_reduced(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy_reduced(q, p=P0):
@@ -810,7 +810,7 @@ def potential_energy_reduced(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 3, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_jacobian_dot_base_reduced_s, _jacobian_dot_base_reduced_b), 'j1_link': (_jacobian_dot_j1_link_reduced_s, _jacobian_dot_j1_link_reduced_b), 'j2_link': (_jacobian_dot_j2_link_reduced_s, _jacobian_dot_j2_link_reduced_b), 'j3_link': (_jacobian_dot_j3_link_reduced_s, _jacobian_dot_j3_link_reduced_b), 'j4_link': (_jacobian_dot_j4_link_reduced_s, _jacobian_dot_j4_link_reduced_b), 'tip': (_jacobian_dot_tip_reduced_s, _jacobian_dot_tip_reduced_b)}
@@ -842,7 +842,7 @@ def jacobian_dot_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6, 3))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 3), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_REDUCED_BY_FRAME = {'base': (_jacobian_dot_qd_base_reduced_s, _jacobian_dot_qd_base_reduced_b), 'j1_link': (_jacobian_dot_qd_j1_link_reduced_s, _jacobian_dot_qd_j1_link_reduced_b), 'j2_link': (_jacobian_dot_qd_j2_link_reduced_s, _jacobian_dot_qd_j2_link_reduced_b), 'j3_link': (_jacobian_dot_qd_j3_link_reduced_s, _jacobian_dot_qd_j3_link_reduced_b), 'j4_link': (_jacobian_dot_qd_j4_link_reduced_s, _jacobian_dot_qd_j4_link_reduced_b), 'tip': (_jacobian_dot_qd_tip_reduced_s, _jacobian_dot_qd_tip_reduced_b)}
@@ -874,7 +874,7 @@ def jacobian_dot_qd_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 3, 'q'), (qd, 3, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -905,7 +905,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((4, 36))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (4, 36), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 36),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -928,7 +928,7 @@ def theta_d(p=P0):
         out = _empty((36,))
         s(p, out)
         return out
-    return _eval(s, b, (36,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((36,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -959,7 +959,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((4, 29))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (4, 29), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 29),), ((q, 4, 'q'), (qd, 4, 'qd'), (qdr, 4, 'qdr'), (qddr, 4, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -982,7 +982,7 @@ def theta_base(p=P0):
         out = _empty((29,))
         s(p, out)
         return out
-    return _eval(s, b, (29,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((29,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -1007,7 +1007,7 @@ def Yg(q, p=P0):
         out = _empty((4, 12))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 12), ((q, 4, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 12),), ((q, 4, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -1030,7 +1030,7 @@ def theta_g(p=P0):
         out = _empty((12,))
         s(p, out)
         return out
-    return _eval(s, b, (12,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_reduced(q, qd, qdr, qddr, p=P0):
@@ -1061,7 +1061,7 @@ def Yd_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 36))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 36), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 36),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d_reduced(p=P0):
@@ -1084,7 +1084,7 @@ def theta_d_reduced(p=P0):
         out = _empty((36,))
         s(p, out)
         return out
-    return _eval(s, b, (36,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((36,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
@@ -1115,7 +1115,7 @@ def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((3, 29))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (3, 29), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 29),), ((q, 3, 'q'), (qd, 3, 'qd'), (qdr, 3, 'qdr'), (qddr, 3, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base_reduced(p=P0):
@@ -1138,7 +1138,7 @@ def theta_base_reduced(p=P0):
         out = _empty((29,))
         s(p, out)
         return out
-    return _eval(s, b, (29,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((29,),), ((p, NP, 'p'),), _real)
 
 
 def Yg_reduced(q, p=P0):
@@ -1163,7 +1163,7 @@ def Yg_reduced(q, p=P0):
         out = _empty((3, 12))
         s(q, p, out)
         return out
-    return _eval(s, b, (3, 12), ((q, 3, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((3, 12),), ((q, 3, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g_reduced(p=P0):
@@ -1186,4 +1186,4 @@ def theta_g_reduced(p=P0):
         out = _empty((12,))
         s(p, out)
         return out
-    return _eval(s, b, (12,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((12,),), ((p, NP, 'p'),), _real)

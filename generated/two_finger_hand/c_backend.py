@@ -162,7 +162,7 @@ def M(q, p=P0):
         out = _empty((7, 7))
         s(q, p, out)
         return out
-    return _eval(s, b, (7, 7), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 7),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -189,7 +189,7 @@ def C(q, qd, p=P0):
         out = _empty((7, 7))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (7, 7), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 7),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -214,7 +214,7 @@ def G(q, p=P0):
         out = _empty((7,))
         s(q, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -243,7 +243,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((7,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (qdd, 7, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdd, 7, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -268,7 +268,7 @@ def friction(qd, p=P0):
         out = _empty((7,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (7,), ((qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'index_distal': (_fk_index_distal_s, _fk_index_distal_b), 'index_knuckle': (_fk_index_knuckle_s, _fk_index_knuckle_b), 'index_middle': (_fk_index_middle_s, _fk_index_middle_b), 'index_proximal': (_fk_index_proximal_s, _fk_index_proximal_b), 'index_tip': (_fk_index_tip_s, _fk_index_tip_b), 'thumb_base': (_fk_thumb_base_s, _fk_thumb_base_b), 'thumb_distal': (_fk_thumb_distal_s, _fk_thumb_distal_b), 'thumb_proximal': (_fk_thumb_proximal_s, _fk_thumb_proximal_b), 'thumb_tip': (_fk_thumb_tip_s, _fk_thumb_tip_b), 'tip': (_fk_tip_s, _fk_tip_b)}
@@ -298,7 +298,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'index_distal': (_jacobian_index_distal_s, _jacobian_index_distal_b), 'index_knuckle': (_jacobian_index_knuckle_s, _jacobian_index_knuckle_b), 'index_middle': (_jacobian_index_middle_s, _jacobian_index_middle_b), 'index_proximal': (_jacobian_index_proximal_s, _jacobian_index_proximal_b), 'index_tip': (_jacobian_index_tip_s, _jacobian_index_tip_b), 'thumb_base': (_jacobian_thumb_base_s, _jacobian_thumb_base_b), 'thumb_distal': (_jacobian_thumb_distal_s, _jacobian_thumb_distal_b), 'thumb_proximal': (_jacobian_thumb_proximal_s, _jacobian_thumb_proximal_b), 'thumb_tip': (_jacobian_thumb_tip_s, _jacobian_thumb_tip_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b)}
@@ -328,7 +328,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 7))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 7), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 7),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def M_reduced(q, p=P0):
@@ -353,7 +353,7 @@ def M_reduced(q, p=P0):
         out = _empty((6, 6))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def C_reduced(q, qd, p=P0):
@@ -380,7 +380,7 @@ def C_reduced(q, qd, p=P0):
         out = _empty((6, 6))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G_reduced(q, p=P0):
@@ -405,7 +405,7 @@ def G_reduced(q, p=P0):
         out = _empty((6,))
         s(q, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau_reduced(q, qd, qdd, p=P0):
@@ -434,7 +434,7 @@ def tau_reduced(q, qd, qdd, p=P0):
         out = _empty((6,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (qdd, 6, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdd, 6, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction_reduced(qd, p=P0):
@@ -459,7 +459,7 @@ def friction_reduced(qd, p=P0):
         out = _empty((6,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (6,), ((qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_REDUCED_BY_FRAME = {'base': (_fk_base_reduced_s, _fk_base_reduced_b), 'index_distal': (_fk_index_distal_reduced_s, _fk_index_distal_reduced_b), 'index_knuckle': (_fk_index_knuckle_reduced_s, _fk_index_knuckle_reduced_b), 'index_middle': (_fk_index_middle_reduced_s, _fk_index_middle_reduced_b), 'index_proximal': (_fk_index_proximal_reduced_s, _fk_index_proximal_reduced_b), 'index_tip': (_fk_index_tip_reduced_s, _fk_index_tip_reduced_b), 'thumb_base': (_fk_thumb_base_reduced_s, _fk_thumb_base_reduced_b), 'thumb_distal': (_fk_thumb_distal_reduced_s, _fk_thumb_distal_reduced_b), 'thumb_proximal': (_fk_thumb_proximal_reduced_s, _fk_thumb_proximal_reduced_b), 'thumb_tip': (_fk_thumb_tip_reduced_s, _fk_thumb_tip_reduced_b), 'tip': (_fk_tip_reduced_s, _fk_tip_reduced_b)}
@@ -489,7 +489,7 @@ def fk_reduced(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_REDUCED_BY_FRAME = {'base': (_jacobian_base_reduced_s, _jacobian_base_reduced_b), 'index_distal': (_jacobian_index_distal_reduced_s, _jacobian_index_distal_reduced_b), 'index_knuckle': (_jacobian_index_knuckle_reduced_s, _jacobian_index_knuckle_reduced_b), 'index_middle': (_jacobian_index_middle_reduced_s, _jacobian_index_middle_reduced_b), 'index_proximal': (_jacobian_index_proximal_reduced_s, _jacobian_index_proximal_reduced_b), 'index_tip': (_jacobian_index_tip_reduced_s, _jacobian_index_tip_reduced_b), 'thumb_base': (_jacobian_thumb_base_reduced_s, _jacobian_thumb_base_reduced_b), 'thumb_distal': (_jacobian_thumb_distal_reduced_s, _jacobian_thumb_distal_reduced_b), 'thumb_proximal': (_jacobian_thumb_proximal_reduced_s, _jacobian_thumb_proximal_reduced_b), 'thumb_tip': (_jacobian_thumb_tip_reduced_s, _jacobian_thumb_tip_reduced_b), 'tip': (_jacobian_tip_reduced_s, _jacobian_tip_reduced_b)}
@@ -519,7 +519,7 @@ def jacobian_reduced(q, p=P0, frame='tip'):
         out = _empty((6, 6))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -542,7 +542,7 @@ def friction_params(p=P0):
         out = _empty((7, 3))
         s(p, out)
         return out
-    return _eval(s, b, (7, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -571,7 +571,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((7,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -600,7 +600,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((7,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (7,), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7,),), ((q, 7, 'q'), (qd, 7, 'qd'), (tau, 7, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -627,7 +627,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -652,7 +652,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 7, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 7, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'index_distal': (_jacobian_dot_index_distal_s, _jacobian_dot_index_distal_b), 'index_knuckle': (_jacobian_dot_index_knuckle_s, _jacobian_dot_index_knuckle_b), 'index_middle': (_jacobian_dot_index_middle_s, _jacobian_dot_index_middle_b), 'index_proximal': (_jacobian_dot_index_proximal_s, _jacobian_dot_index_proximal_b), 'index_tip': (_jacobian_dot_index_tip_s, _jacobian_dot_index_tip_b), 'thumb_base': (_jacobian_dot_thumb_base_s, _jacobian_dot_thumb_base_b), 'thumb_distal': (_jacobian_dot_thumb_distal_s, _jacobian_dot_thumb_distal_b), 'thumb_proximal': (_jacobian_dot_thumb_proximal_s, _jacobian_dot_thumb_proximal_b), 'thumb_tip': (_jacobian_dot_thumb_tip_s, _jacobian_dot_thumb_tip_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b)}
@@ -684,7 +684,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 7))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 7), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 7),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'index_distal': (_jacobian_dot_qd_index_distal_s, _jacobian_dot_qd_index_distal_b), 'index_knuckle': (_jacobian_dot_qd_index_knuckle_s, _jacobian_dot_qd_index_knuckle_b), 'index_middle': (_jacobian_dot_qd_index_middle_s, _jacobian_dot_qd_index_middle_b), 'index_proximal': (_jacobian_dot_qd_index_proximal_s, _jacobian_dot_qd_index_proximal_b), 'index_tip': (_jacobian_dot_qd_index_tip_s, _jacobian_dot_qd_index_tip_b), 'thumb_base': (_jacobian_dot_qd_thumb_base_s, _jacobian_dot_qd_thumb_base_b), 'thumb_distal': (_jacobian_dot_qd_thumb_distal_s, _jacobian_dot_qd_thumb_distal_b), 'thumb_proximal': (_jacobian_dot_qd_thumb_proximal_s, _jacobian_dot_qd_thumb_proximal_b), 'thumb_tip': (_jacobian_dot_qd_thumb_tip_s, _jacobian_dot_qd_thumb_tip_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b)}
@@ -716,7 +716,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 7, 'q'), (qd, 7, 'qd'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_reduced(q, qd, tau, p=P0):
@@ -745,7 +745,7 @@ def forward_dynamics_reduced(q, qd, tau, p=P0):
         out = _empty((6,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
@@ -774,7 +774,7 @@ def forward_dynamics_nofriction_reduced(q, qd, tau, p=P0):
         out = _empty((6,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy_reduced(q, qd, p=P0):
@@ -801,7 +801,7 @@ def kinetic_energy_reduced(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy_reduced(q, p=P0):
@@ -826,7 +826,7 @@ def potential_energy_reduced(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 6, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 6, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_REDUCED_BY_FRAME = {'base': (_jacobian_dot_base_reduced_s, _jacobian_dot_base_reduced_b), 'index_distal': (_jacobian_dot_index_distal_reduced_s, _jacobian_dot_index_distal_reduced_b), 'index_knuckle': (_jacobian_dot_index_knuckle_reduced_s, _jacobian_dot_index_knuckle_reduced_b), 'index_middle': (_jacobian_dot_index_middle_reduced_s, _jacobian_dot_index_middle_reduced_b), 'index_proximal': (_jacobian_dot_index_proximal_reduced_s, _jacobian_dot_index_proximal_reduced_b), 'index_tip': (_jacobian_dot_index_tip_reduced_s, _jacobian_dot_index_tip_reduced_b), 'thumb_base': (_jacobian_dot_thumb_base_reduced_s, _jacobian_dot_thumb_base_reduced_b), 'thumb_distal': (_jacobian_dot_thumb_distal_reduced_s, _jacobian_dot_thumb_distal_reduced_b), 'thumb_proximal': (_jacobian_dot_thumb_proximal_reduced_s, _jacobian_dot_thumb_proximal_reduced_b), 'thumb_tip': (_jacobian_dot_thumb_tip_reduced_s, _jacobian_dot_thumb_tip_reduced_b), 'tip': (_jacobian_dot_tip_reduced_s, _jacobian_dot_tip_reduced_b)}
@@ -858,7 +858,7 @@ def jacobian_dot_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6, 6))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_REDUCED_BY_FRAME = {'base': (_jacobian_dot_qd_base_reduced_s, _jacobian_dot_qd_base_reduced_b), 'index_distal': (_jacobian_dot_qd_index_distal_reduced_s, _jacobian_dot_qd_index_distal_reduced_b), 'index_knuckle': (_jacobian_dot_qd_index_knuckle_reduced_s, _jacobian_dot_qd_index_knuckle_reduced_b), 'index_middle': (_jacobian_dot_qd_index_middle_reduced_s, _jacobian_dot_qd_index_middle_reduced_b), 'index_proximal': (_jacobian_dot_qd_index_proximal_reduced_s, _jacobian_dot_qd_index_proximal_reduced_b), 'index_tip': (_jacobian_dot_qd_index_tip_reduced_s, _jacobian_dot_qd_index_tip_reduced_b), 'thumb_base': (_jacobian_dot_qd_thumb_base_reduced_s, _jacobian_dot_qd_thumb_base_reduced_b), 'thumb_distal': (_jacobian_dot_qd_thumb_distal_reduced_s, _jacobian_dot_qd_thumb_distal_reduced_b), 'thumb_proximal': (_jacobian_dot_qd_thumb_proximal_reduced_s, _jacobian_dot_qd_thumb_proximal_reduced_b), 'thumb_tip': (_jacobian_dot_qd_thumb_tip_reduced_s, _jacobian_dot_qd_thumb_tip_reduced_b), 'tip': (_jacobian_dot_qd_tip_reduced_s, _jacobian_dot_qd_tip_reduced_b)}
@@ -890,7 +890,7 @@ def jacobian_dot_qd_reduced(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -921,7 +921,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((7, 76))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (7, 76), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 76),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -944,7 +944,7 @@ def theta_d(p=P0):
         out = _empty((76,))
         s(p, out)
         return out
-    return _eval(s, b, (76,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((76,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -975,7 +975,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((7, 47))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (7, 47), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 47),), ((q, 7, 'q'), (qd, 7, 'qd'), (qdr, 7, 'qdr'), (qddr, 7, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -998,7 +998,7 @@ def theta_base(p=P0):
         out = _empty((47,))
         s(p, out)
         return out
-    return _eval(s, b, (47,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((47,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -1023,7 +1023,7 @@ def Yg(q, p=P0):
         out = _empty((7, 28))
         s(q, p, out)
         return out
-    return _eval(s, b, (7, 28), ((q, 7, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((7, 28),), ((q, 7, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -1046,7 +1046,7 @@ def theta_g(p=P0):
         out = _empty((28,))
         s(p, out)
         return out
-    return _eval(s, b, (28,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((28,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_reduced(q, qd, qdr, qddr, p=P0):
@@ -1077,7 +1077,7 @@ def Yd_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((6, 76))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (6, 76), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 76),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d_reduced(p=P0):
@@ -1100,7 +1100,7 @@ def theta_d_reduced(p=P0):
         out = _empty((76,))
         s(p, out)
         return out
-    return _eval(s, b, (76,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((76,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
@@ -1131,7 +1131,7 @@ def Yd_base_reduced(q, qd, qdr, qddr, p=P0):
         out = _empty((6, 47))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (6, 47), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 47),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base_reduced(p=P0):
@@ -1154,7 +1154,7 @@ def theta_base_reduced(p=P0):
         out = _empty((47,))
         s(p, out)
         return out
-    return _eval(s, b, (47,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((47,),), ((p, NP, 'p'),), _real)
 
 
 def Yg_reduced(q, p=P0):
@@ -1179,7 +1179,7 @@ def Yg_reduced(q, p=P0):
         out = _empty((6, 28))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 28), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 28),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g_reduced(p=P0):
@@ -1202,4 +1202,4 @@ def theta_g_reduced(p=P0):
         out = _empty((28,))
         s(p, out)
         return out
-    return _eval(s, b, (28,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((28,),), ((p, NP, 'p'),), _real)

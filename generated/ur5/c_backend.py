@@ -103,7 +103,7 @@ def M(q, p=P0):
         out = _empty((6, 6))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def C(q, qd, p=P0):
@@ -130,7 +130,7 @@ def C(q, qd, p=P0):
         out = _empty((6, 6))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 def G(q, p=P0):
@@ -155,7 +155,7 @@ def G(q, p=P0):
         out = _empty((6,))
         s(q, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def tau(q, qd, qdd, p=P0):
@@ -184,7 +184,7 @@ def tau(q, qd, qdd, p=P0):
         out = _empty((6,))
         s(q, qd, qdd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (qdd, 6, 'qdd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdd, 6, 'qdd'), (p, NP, 'p'),), _real)
 
 
 def friction(qd, p=P0):
@@ -209,7 +209,7 @@ def friction(qd, p=P0):
         out = _empty((6,))
         s(qd, p, out)
         return out
-    return _eval(s, b, (6,), ((qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 _FK_BY_FRAME = {'base': (_fk_base_s, _fk_base_b), 'base_link': (_fk_base_link_s, _fk_base_link_b), 'ee_link': (_fk_ee_link_s, _fk_ee_link_b), 'forearm_link': (_fk_forearm_link_s, _fk_forearm_link_b), 'shoulder_link': (_fk_shoulder_link_s, _fk_shoulder_link_b), 'tip': (_fk_tip_s, _fk_tip_b), 'tool0': (_fk_tool0_s, _fk_tool0_b), 'upper_arm_link': (_fk_upper_arm_link_s, _fk_upper_arm_link_b), 'wrist_1_link': (_fk_wrist_1_link_s, _fk_wrist_1_link_b), 'wrist_2_link': (_fk_wrist_2_link_s, _fk_wrist_2_link_b), 'wrist_3_link': (_fk_wrist_3_link_s, _fk_wrist_3_link_b)}
@@ -239,7 +239,7 @@ def fk(q, p=P0, frame='tip'):
         out = _empty((4, 4))
         s(q, p, out)
         return out
-    return _eval(s, b, (4, 4), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((4, 4),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_BY_FRAME = {'base': (_jacobian_base_s, _jacobian_base_b), 'base_link': (_jacobian_base_link_s, _jacobian_base_link_b), 'ee_link': (_jacobian_ee_link_s, _jacobian_ee_link_b), 'forearm_link': (_jacobian_forearm_link_s, _jacobian_forearm_link_b), 'shoulder_link': (_jacobian_shoulder_link_s, _jacobian_shoulder_link_b), 'tip': (_jacobian_tip_s, _jacobian_tip_b), 'tool0': (_jacobian_tool0_s, _jacobian_tool0_b), 'upper_arm_link': (_jacobian_upper_arm_link_s, _jacobian_upper_arm_link_b), 'wrist_1_link': (_jacobian_wrist_1_link_s, _jacobian_wrist_1_link_b), 'wrist_2_link': (_jacobian_wrist_2_link_s, _jacobian_wrist_2_link_b), 'wrist_3_link': (_jacobian_wrist_3_link_s, _jacobian_wrist_3_link_b)}
@@ -269,7 +269,7 @@ def jacobian(q, p=P0, frame='tip'):
         out = _empty((6, 6))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def friction_params(p=P0):
@@ -292,7 +292,7 @@ def friction_params(p=P0):
         out = _empty((6, 3))
         s(p, out)
         return out
-    return _eval(s, b, (6, 3), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 3),), ((p, NP, 'p'),), _real)
 
 
 def forward_dynamics(q, qd, tau, p=P0):
@@ -321,7 +321,7 @@ def forward_dynamics(q, qd, tau, p=P0):
         out = _empty((6,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
 
 
 def forward_dynamics_nofriction(q, qd, tau, p=P0):
@@ -350,7 +350,7 @@ def forward_dynamics_nofriction(q, qd, tau, p=P0):
         out = _empty((6,))
         s(q, qd, tau, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (tau, 6, 'tau'), (p, NP, 'p'),), _real)
 
 
 def kinetic_energy(q, qd, p=P0):
@@ -377,7 +377,7 @@ def kinetic_energy(q, qd, p=P0):
         out = _empty((1,))
         s(q, qd, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 def potential_energy(q, p=P0):
@@ -402,7 +402,7 @@ def potential_energy(q, p=P0):
         out = _empty((1,))
         s(q, p, out)
         return out[..., 0][()]
-    return _eval(s, b, (1,), ((q, 6, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
+    return _eval(s, b, ((1,),), ((q, 6, 'q'), (p, NP, 'p'),), _real)[..., 0][()]
 
 
 _JACOBIAN_DOT_BY_FRAME = {'base': (_jacobian_dot_base_s, _jacobian_dot_base_b), 'base_link': (_jacobian_dot_base_link_s, _jacobian_dot_base_link_b), 'ee_link': (_jacobian_dot_ee_link_s, _jacobian_dot_ee_link_b), 'forearm_link': (_jacobian_dot_forearm_link_s, _jacobian_dot_forearm_link_b), 'shoulder_link': (_jacobian_dot_shoulder_link_s, _jacobian_dot_shoulder_link_b), 'tip': (_jacobian_dot_tip_s, _jacobian_dot_tip_b), 'tool0': (_jacobian_dot_tool0_s, _jacobian_dot_tool0_b), 'upper_arm_link': (_jacobian_dot_upper_arm_link_s, _jacobian_dot_upper_arm_link_b), 'wrist_1_link': (_jacobian_dot_wrist_1_link_s, _jacobian_dot_wrist_1_link_b), 'wrist_2_link': (_jacobian_dot_wrist_2_link_s, _jacobian_dot_wrist_2_link_b), 'wrist_3_link': (_jacobian_dot_wrist_3_link_s, _jacobian_dot_wrist_3_link_b)}
@@ -434,7 +434,7 @@ def jacobian_dot(q, qd, p=P0, frame='tip'):
         out = _empty((6, 6))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6, 6), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 6),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 _JACOBIAN_DOT_QD_BY_FRAME = {'base': (_jacobian_dot_qd_base_s, _jacobian_dot_qd_base_b), 'base_link': (_jacobian_dot_qd_base_link_s, _jacobian_dot_qd_base_link_b), 'ee_link': (_jacobian_dot_qd_ee_link_s, _jacobian_dot_qd_ee_link_b), 'forearm_link': (_jacobian_dot_qd_forearm_link_s, _jacobian_dot_qd_forearm_link_b), 'shoulder_link': (_jacobian_dot_qd_shoulder_link_s, _jacobian_dot_qd_shoulder_link_b), 'tip': (_jacobian_dot_qd_tip_s, _jacobian_dot_qd_tip_b), 'tool0': (_jacobian_dot_qd_tool0_s, _jacobian_dot_qd_tool0_b), 'upper_arm_link': (_jacobian_dot_qd_upper_arm_link_s, _jacobian_dot_qd_upper_arm_link_b), 'wrist_1_link': (_jacobian_dot_qd_wrist_1_link_s, _jacobian_dot_qd_wrist_1_link_b), 'wrist_2_link': (_jacobian_dot_qd_wrist_2_link_s, _jacobian_dot_qd_wrist_2_link_b), 'wrist_3_link': (_jacobian_dot_qd_wrist_3_link_s, _jacobian_dot_qd_wrist_3_link_b)}
@@ -466,7 +466,7 @@ def jacobian_dot_qd(q, qd, p=P0, frame='tip'):
         out = _empty((6,))
         s(q, qd, p, out)
         return out
-    return _eval(s, b, (6,), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6,),), ((q, 6, 'q'), (qd, 6, 'qd'), (p, NP, 'p'),), _real)
 
 
 def Yd(q, qd, qdr, qddr, p=P0):
@@ -497,7 +497,7 @@ def Yd(q, qd, qdr, qddr, p=P0):
         out = _empty((6, 60))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (6, 60), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 60),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_d(p=P0):
@@ -520,7 +520,7 @@ def theta_d(p=P0):
         out = _empty((60,))
         s(p, out)
         return out
-    return _eval(s, b, (60,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((60,),), ((p, NP, 'p'),), _real)
 
 
 def Yd_base(q, qd, qdr, qddr, p=P0):
@@ -551,7 +551,7 @@ def Yd_base(q, qd, qdr, qddr, p=P0):
         out = _empty((6, 36))
         s(q, qd, qdr, qddr, p, out)
         return out
-    return _eval(s, b, (6, 36), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 36),), ((q, 6, 'q'), (qd, 6, 'qd'), (qdr, 6, 'qdr'), (qddr, 6, 'qddr'), (p, NP, 'p'),), _real)
 
 
 def theta_base(p=P0):
@@ -574,7 +574,7 @@ def theta_base(p=P0):
         out = _empty((36,))
         s(p, out)
         return out
-    return _eval(s, b, (36,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((36,),), ((p, NP, 'p'),), _real)
 
 
 def Yg(q, p=P0):
@@ -599,7 +599,7 @@ def Yg(q, p=P0):
         out = _empty((6, 24))
         s(q, p, out)
         return out
-    return _eval(s, b, (6, 24), ((q, 6, 'q'), (p, NP, 'p'),), _real)
+    return _eval(s, b, ((6, 24),), ((q, 6, 'q'), (p, NP, 'p'),), _real)
 
 
 def theta_g(p=P0):
@@ -622,4 +622,4 @@ def theta_g(p=P0):
         out = _empty((24,))
         s(p, out)
         return out
-    return _eval(s, b, (24,), ((p, NP, 'p'),), _real)
+    return _eval(s, b, ((24,),), ((p, NP, 'p'),), _real)

@@ -177,7 +177,7 @@ def backend_text(pkg: Package, name: str, version: str) -> str:
     Raises
     ------
     NotImplementedError
-        A public routine has more than one output or ``p`` is not its last input.
+        A public routine does not take ``p`` as its last input.
     """
     doc = [
         f"{pkg.name}, C backend: the functions of the package evaluated by its compiled C kernels.",
@@ -207,13 +207,14 @@ def backend_text(pkg: Package, name: str, version: str) -> str:
     ]
     for r in pkg.routines:
         n_args = len(r.inputs) + len(r.outputs)
+        n_out = f", {len(r.outputs)}" if len(r.outputs) > 1 else ""
         lines.append(
             f"_{r.name}_s, _{r.name}_b = LIBRARY.single({r.name!r}, {n_args}), "
-            f"LIBRARY.batch({r.name!r}, {len(r.inputs)})"
+            f"LIBRARY.batch({r.name!r}, {len(r.inputs)}{n_out})"
         )
     lines += ["", ""]
-    if any(len(r.outputs) != 1 or r.inputs[-1].name != "p" for r in pkg.routines if r.api is not None):
-        raise NotImplementedError("C backend wrappers expect one output and p as the last input")
+    if any(r.inputs[-1].name != "p" for r in pkg.routines if r.api is not None):
+        raise NotImplementedError("C backend wrappers expect p as the last input")
     lines += api_functions(pkg.routines, pkg.default_frame, C_BACKEND)
     return "\n".join(lines).rstrip() + "\n"
 
@@ -227,18 +228,19 @@ def _fast_check(a) -> str:
 
 def _c_body(r: Routine, ins, pair: str, framed: bool) -> list[str]:
     """Fast path for one contiguous float64 state (one ctypes call), else the general path."""
-    shape = tuple(r.outputs[0].shape)
+    shapes = tuple(tuple(o.shape) for o in r.outputs)
     names = ", ".join(a.name for a in ins)
     cond = " and ".join(f"({_fast_check(a)})" for a in ins)
     pcheck = f"(p is P0 or ({_fast_check(next(a for a in r.inputs if a.name == 'p'))}))"
     post = scalar_suffix(r)
+    outs = ", ".join(f"out{k}" for k in range(len(shapes))) if len(shapes) > 1 else "out"
     return [
         f"    s, b = {pair}",
         f"    if {cond + ' and ' if cond else ''}{pcheck}:",
-        f"        out = _empty({shape!r})",
-        f"        s({names + ', ' if names else ''}p, out)",
-        f"        return out{post}",
-        f"    return _eval(s, b, {shape!r}, ({argument_checks(r)},), _real){post}",
+        *[f"        {o} = _empty({shape!r})" for o, shape in zip(outs.split(", "), shapes)],
+        f"        s({names + ', ' if names else ''}p, {outs})",
+        f"        return {outs}{post}",
+        f"    return _eval(s, b, {shapes!r}, ({argument_checks(r)},), _real){post}",
     ]
 
 

@@ -177,14 +177,19 @@ def docstring(r: Routine, default_frame: str | None, note: str = "") -> str:
             lines += [f"{a.name} : array_like, shape ({a.size},) or (..., {a.size})", f"    {_sentence(a.doc, a.name)}"]
     if default_frame is not None:
         lines += ["frame : str, optional", f"    One of FRAMES (default {default_frame!r})."]
-    shape = "(...)" if r.api.scalar else "(..., " + ", ".join(str(s) for s in r.outputs[0].shape) + ")"
-    lines += [
-        "",
-        "Returns",
-        "-------",
-        f"ndarray, shape {shape}",
-        "    One result per leading index" + (" (a float for one state)." if r.api.scalar else "."),
-    ]
+    lines += ["", "Returns", "-------"]
+    if len(r.outputs) == 1:
+        shape = "(...)" if r.api.scalar else "(..., " + ", ".join(str(s) for s in r.outputs[0].shape) + ")"
+        lines += [
+            f"ndarray, shape {shape}",
+            "    One result per leading index" + (" (a float for one state)." if r.api.scalar else "."),
+        ]
+    else:  # a tuple, one entry per output (named by the routine's outputs)
+        for o in r.outputs:
+            lines += [
+                f"{o.name} : ndarray, shape (..., {', '.join(str(s) for s in o.shape)})",
+                f"    {_sentence(o.doc, o.name) if o.doc else 'One result per leading index.'}",
+            ]
     return "\n".join(lines)
 
 
