@@ -124,6 +124,11 @@ def import_staged(folder: Path, name: str):
 def compile_package(folder, name: str) -> tuple[bool, str]:
     """Compile the package in ``folder`` into ``folder/_<name>.<key>.so`` unless it is there.
 
+    The Python extension for single-state calls (``_mgcall.<key>.so``, see
+    :mod:`modelgen.codegen.c_runtime`) is compiled beside it where the Python and NumPy headers
+    are found (and ``$MODELGEN_NO_EXTENSION`` is not set); without it the C backend calls
+    through ctypes.
+
     Parameters
     ----------
     folder : Path
@@ -151,16 +156,35 @@ def compile_package(folder, name: str) -> tuple[bool, str]:
     try:
         target = folder / c_runtime.library_name(folder, cname)
         if target.is_file():
-            return True, f"C library {target.name} present"
-        cmd = c_runtime.compile_library(folder, cname, target)
+            message = f"C library {target.name} present"
+        else:
+            cmd = c_runtime.compile_library(folder, cname, target)
+            os.chmod(target, 0o777 & ~_umask())  # compile_library's temporary file made it 0600; cc would give 0755
+            message = f"C compiled ({cmd[0]} {' '.join(c_runtime.CFLAGS)})"
     except c_runtime.CompilerNotFound as exc:
         return False, f"C kernels written, not compiled: {exc}"
     except RuntimeError as exc:
         raise BuildError(str(exc)) from None
     except OSError as exc:
         return False, f"C kernels not compiled: {exc.filename or folder}: {exc.strerror}"
-    os.chmod(target, 0o777 & ~_umask())  # compile_library's temporary file made it 0600; cc would give 0755
-    return True, f"C compiled ({cmd[0]} {' '.join(c_runtime.CFLAGS)})"
+    return True, message + _compile_extension(folder)
+
+
+def _compile_extension(folder: Path) -> str:
+    """Compile the single-state Python extension into ``folder``; a note for the build log ("" when done)."""
+    from modelgen.codegen import c_runtime
+
+    if c_runtime.extension_disabled():
+        return f"; no Python extension (${c_runtime.NO_EXTENSION_ENV} set)"
+    target = folder / c_runtime.extension_name()
+    if target.is_file():
+        return ""
+    try:
+        c_runtime.compile_extension(target)
+    except (c_runtime.CompilerNotFound, RuntimeError, OSError) as exc:
+        return f"; Python extension not compiled (single-state calls through ctypes): {str(exc).splitlines()[0]}"
+    os.chmod(target, 0o777 & ~_umask())
+    return ""
 
 
 def _umask() -> int:

@@ -20,7 +20,11 @@ MODELS = sorted(p.name for p in (ROOT / "generated").iterdir() if (p / "manifest
 @pytest.mark.parametrize("name", MODELS)
 def test_generated_functions_are_documented(name):
     pkg = importlib.import_module(f"generated.{name}")
-    public = [f for n, f in vars(pkg).items() if inspect.isfunction(f) and not n.startswith("_")]
+    public = [
+        f
+        for n, f in vars(pkg).items()
+        if inspect.isfunction(f) and not n.startswith("_") and n != "casadi_function"  # a loader, not a kernel
+    ]
     assert len(public) >= 10
     for fn in public:
         doc = FunctionDoc(fn)  # numpydoc's parser (tests/test_docstrings.py runs its validator)

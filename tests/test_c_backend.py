@@ -139,16 +139,22 @@ def test_every_shipped_model_compiles_strict_and_matches_numpy(shipped):
         lib, k = pkg.c_backend.LIBRARY, pkg._k
         check = importlib.import_module(pkg.__name__ + "._support").real_array
         for r in derive(load_spec(ROOT / "specs" / f"{name}.yaml", f"specs/{name}.yaml")).routines:
-            single, batch = lib.single(r.name, len(r.inputs) + 1), lib.batch(r.name, len(r.inputs))
-            shape, ins = r.outputs[0].shape, [(a.name, a.size) for a in r.inputs]
+            n_out = len(r.outputs)
+            single = lib.single(r.name, len(r.inputs) + n_out)
+            batch = lib.batch(r.name, len(r.inputs), n_out)
+            shapes, ins = tuple(o.shape for o in r.outputs), [(a.name, a.size) for a in r.inputs]
             p = pkg.P0 * rng.uniform(0.8, 1.2, pkg.NP)
             args = [rng.uniform(-np.pi, np.pi, n) if a != "p" else p for a, n in ins]
-            res = np.empty(shape)
-            single(*args, res)
-            _agree(res, getattr(k, f"{r.name}_s")(*[a.tolist() for a in args]), f"{name}.{r.name}")
+            res = [np.empty(shape) for shape in shapes]
+            single(*args, *res)
+            ref = getattr(k, f"{r.name}_s")(*[a.tolist() for a in args])
+            for j, (ours, want) in enumerate(zip(res, ref if n_out > 1 else (ref,))):
+                _agree(ours, want, f"{name}.{r.name}[{j}]")
             Q = [rng.uniform(-np.pi, np.pi, (50, n)) if a != "p" else p for a, n in ins]
-            res_b = c_runtime.evaluate(single, batch, (shape,), [(x, n, a) for x, (a, n) in zip(Q, ins)], check)
-            _agree(res_b, getattr(k, f"{r.name}_b")((50,), *Q), f"{name}.{r.name} batch")
+            res_b = c_runtime.evaluate(single, batch, shapes, [(x, n, a) for x, (a, n) in zip(Q, ins)], check)
+            ref_b = getattr(k, f"{r.name}_b")((50,), *Q)
+            for j, (ours, want) in enumerate(zip(*((res_b, ref_b) if n_out > 1 else ((res_b,), (ref_b,))))):
+                _agree(ours, want, f"{name}.{r.name}[{j}] batch")
 
 
 def test_c_backend_passes_the_pinocchio_gate(shipped):
@@ -164,7 +170,8 @@ def test_public_api_is_c_backed_with_numpy_shapes(shipped):
     out, _ = shipped
     f = import_staged(out, "seed000_finger")
     c = f.c_backend
-    public = [n for n in dir(f) if not n.startswith("_") and callable(getattr(f, n)) and n != "c_backend"]
+    not_kernels = ("c_backend", "casadi_function")  # the CasADi export is the package's own, not a kernel
+    public = [n for n in dir(f) if not n.startswith("_") and callable(getattr(f, n)) and n not in not_kernels]
     for n in public:
         assert getattr(c, n).__module__ == c.__name__, f"{n} is not C-backed"
     rng = np.random.default_rng(2)
@@ -221,17 +228,20 @@ def _driver(prefix: str, routines, n_states: int) -> str:
     ]
     for r in routines:
         sizes = [a.size for a in r.inputs]
-        osz = r.outputs[0].size
         ins = [f"i{j}" for j in range(len(sizes))]
+        outs = [(f"o{j}", o.size) for j, o in enumerate(r.outputs)]
         lines.append("    {")
         lines += [f"        double *{v} = buf(N * {n}, &s, bads[k]);" for v, n in zip(ins, sizes)]
-        lines.append(f"        double *o = malloc(N * {osz} * sizeof *o);")
+        lines += [f"        double *{o} = malloc(N * {n} * sizeof *{o});" for o, n in outs]
+        o_args = ", ".join(o for o, _ in outs)
         lines.append(
-            f"        {prefix}_{r.name}_batch(N, " + ", ".join(f"{v}, {n}" for v, n in zip(ins, sizes)) + ", o);"
+            f"        {prefix}_{r.name}_batch(N, "
+            + ", ".join(f"{v}, {n}" for v, n in zip(ins, sizes))
+            + f", {o_args});"
         )
-        lines.append(f"        {prefix}_{r.name}(" + ", ".join(ins) + ", o);")
-        lines.append(f"        sum += o[N * {osz} - 1];")
-        lines += [f"        free({v});" for v in ins] + ["        free(o);", "    }"]
+        lines.append(f"        {prefix}_{r.name}(" + ", ".join(ins) + f", {o_args});")
+        lines += [f"        sum += {o}[N * {n} - 1];" for o, n in outs]
+        lines += [f"        free({v});" for v in ins] + [f"        free({o});" for o, _ in outs] + ["    }"]
     lines += ["    }", '    printf("%d\\n", sum == sum || sum != sum);', "    return 0;", "}"]
     return "\n".join(lines) + "\n"
 
@@ -345,8 +355,11 @@ def test_clean_clone_compiles_on_first_use_without_casadi_or_sympy(shipped, tmp_
     )
     check = (
         "import sys; sys.modules['casadi'] = None; sys.modules['sympy'] = None; sys.modules['modelgen'] = None\n"
+        "from pathlib import Path\nimport numpy as np\n"
         "{imp}\n"
-        "print(a.c_backend.LIBRARY.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()))"
+        "lib, q = a.c_backend.LIBRARY, np.array([0.1, 0.2])\n"
+        "print(lib.path.parent.name, float(abs(a.c_backend.M([0.1, 0.2]) - a.M([0.1, 0.2])).max()),"
+        " float(abs(a.c_backend.M(q) - a.M(q)).max()), lib.extension and Path(lib.extension.__file__).parent.name)"
     )
     env = dict(os.environ, MODELGEN_CACHE=str(tmp_path / "cache"), PYTHONPATH=str(tmp_path / "project"))
     for imp, path in (
@@ -358,8 +371,18 @@ def test_clean_clone_compiles_on_first_use_without_casadi_or_sympy(shipped, tmp_
             [sys.executable, "-c", check.format(imp=imp)], capture_output=True, text=True, env=env, cwd=tmp_path
         )
         assert res.returncode == 0, res.stderr
-        assert res.stdout.split() == ["cache", "0.0"]
+        assert res.stdout.split() == ["cache", "0.0", "0.0", "cache"]  # the extension compiled into the cache too
     assert len(list((tmp_path / "cache").glob("_seed003_planar_arm.*.so"))) == 1
+    assert [p.name for p in (tmp_path / "cache").glob("_mgcall.*.so")] == [c_runtime.extension_name()]
+    res = subprocess.run(
+        [sys.executable, "-c", check.format(imp="import seed003_planar_arm as a")],
+        capture_output=True,
+        text=True,
+        env=dict(env, MODELGEN_NO_EXTENSION="1", MODELGEN_CACHE=str(tmp_path / "cache2")),
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0 and res.stdout.split() == ["cache2", "0.0", "0.0", "None"], res.stderr
+    assert not list((tmp_path / "cache2").glob("_mgcall.*"))  # disabled: not compiled
     env["CC"] = "no-such-compiler-xyz"
     env["MODELGEN_CACHE"] = str(tmp_path / "empty-cache")
     res = subprocess.run(
@@ -379,13 +402,28 @@ def test_build_compiles_into_the_package_and_no_c_skips(tmp_path, capsys):
     res = build([spec], tmp_path / "a", verify=True, log=lambda m: None, compile_c=True)
     assert not res.failed, res.failed
     folder = tmp_path / "a" / "seed003_planar_arm"
-    assert [p.name for p in folder.glob("*.so")] == [c_runtime.library_name(folder, "seed003_planar_arm")]
+    assert sorted(p.name for p in folder.glob("*.so")) == sorted(
+        [c_runtime.library_name(folder, "seed003_planar_arm"), c_runtime.extension_name()]
+    )
     import json
 
     man = json.loads((folder / "manifest.json").read_text())
     assert man["c"]["cflags"] == list(c_runtime.CFLAGS) and man["c"]["source"] == "seed003_planar_arm.c"
     pkg = import_staged(tmp_path / "a", "seed003_planar_arm")
     assert pkg.c_backend.LIBRARY.path.parent == folder  # the build's library, not a cache copy
+    assert Path(pkg.c_backend.LIBRARY.extension.__file__).parent == folder  # and the build's extension
+    moved = tmp_path / "elsewhere" / "seed003_planar_arm"  # the built package copied to another folder
+    shutil.copytree(folder, moved, ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(
+        os.environ, CC="no-such-compiler-xyz", MODELGEN_CACHE=str(tmp_path / "empty"), PYTHONPATH=str(moved.parent)
+    )
+    script = (
+        "import numpy as np, seed003_planar_arm as a; from pathlib import Path; c = a.c_backend\n"
+        "print(c.LIBRARY.path.parent.name, Path(c.LIBRARY.extension.__file__).parent.name,"
+        " float(abs(c.M(np.array([0.1, 0.2])) - a.M([0.1, 0.2])).max()))"
+    )
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert res.returncode == 0 and res.stdout.split() == ["seed003_planar_arm"] * 2 + ["0.0"], res.stderr
     assert main(["build", str(spec), "--out", str(tmp_path / "b"), "--no-c", "--no-verify"]) == 0
     folder_b = tmp_path / "b" / "seed003_planar_arm"
     assert (folder_b / "seed003_planar_arm.c").is_file() and not list(folder_b.glob("*.so"))

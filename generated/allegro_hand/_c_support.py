@@ -13,12 +13,19 @@ Python-glue source below and the compiler flags. It is looked up in the package 
 neither has it, the package's own ``<name>.c`` is compiled into the cache on first use with
 ``$CC`` (else ``cc``, ``gcc``, ``clang``). A stale library can never load: its key differs.
 
-Calls from Python go through ctypes. The fast path passes the NumPy arrays themselves
-(``py_object``) to a small trampoline that reads each array's data pointer from the object
-header, so the per-call cost is one ctypes call; the layout is checked once at load time
-against ``ndarray.ctypes.data`` and, if it differs (another Python implementation), every call
-falls back to passing plain addresses. Single-state calls keep the GIL (``PyDLL``: sub-µs
-kernels, cheaper than releasing it); batch calls release it (``CDLL``).
+Single-state calls go through a small CPython extension, ``_mgcall.<key>.so`` (its C source
+:func:`extension_source`, the same for every model): ``kernel(...)`` wraps the address of one
+kernel of the loaded library in a callable that checks its arguments are exact float64
+C-contiguous 1-d ndarrays of the kernel's sizes, creates the output array(s), calls the kernel
+and returns the result, or returns None for anything else (the caller then takes the general
+path, :func:`evaluate`). Its key also hashes the Python ABI tag (``EXT_SUFFIX``) and NumPy's
+version, so an extension built for another interpreter or NumPy never loads; it is looked up
+and compiled like the library (it needs the Python and NumPy headers). Where it cannot be
+compiled or loaded, or ``$MODELGEN_NO_EXTENSION`` is set (not ``0``), single-state calls go
+through ctypes instead: the NumPy arrays themselves (``py_object``) are passed to a trampoline
+that reads each array's data pointer from the object header, the layout checked once at load
+time against ``ndarray.ctypes.data`` (if it differs, plain addresses are passed). Single-state
+calls keep the GIL (sub-µs kernels, cheaper than releasing it); batch calls release it (``CDLL``).
 """
 
 from __future__ import annotations
@@ -29,6 +36,8 @@ import os
 import shlex
 import shutil
 import subprocess
+import sys
+import sysconfig
 import tempfile
 from pathlib import Path
 
@@ -71,6 +80,277 @@ def shim_source(header_bytes: int) -> str:
 
 
 HEADER_BYTES = object.__basicsize__  # sizeof(PyObject) on this interpreter (16 on 64-bit CPython)
+
+EXTENSION = "_mgcall"  # module name of the CPython extension (PyInit__mgcall)
+NO_EXTENSION_ENV = "MODELGEN_NO_EXTENSION"  # set (not "0"): single-state calls go through ctypes
+MAX_DIMS = 4  # the extension creates outputs of up to MAX_DIMS dimensions
+
+# The CPython extension: one callable type for every kernel of every model (MG_CASES: one call
+# per number of pointer arguments, written by extension_source).
+_EXT_HEAD = """/* DO NOT EDIT: CPython extension written by modelgen (see _c_support.py); not part of the C API. */
+#define PY_SSIZE_T_CLEAN
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <Python.h>
+#include <stddef.h>
+#include <numpy/arrayobject.h>
+
+#define MG_MAX MG_MAX_ARGS
+#define MG_DIMS MG_MAX_DIMS
+typedef double *D;
+typedef void (*mg_fn)(void);
+
+typedef struct {
+    PyObject_HEAD
+    vectorcallfunc vectorcall;
+    mg_fn fn;
+    PyObject *owner; /* keeps the kernels' library loaded */
+    int n_in, n_out, scalar;
+    npy_intp size[MG_MAX];
+    int nd[MG_MAX];
+    npy_intp dims[MG_MAX][MG_DIMS];
+} Kernel;
+
+static PyArray_Descr *f8; /* np.dtype(np.float64) */
+
+static void mg_invoke(mg_fn fn, int k, D *a)
+{
+    switch (k) {
+MG_CASES
+    }
+}
+
+/* f(*arrays): the result, or None when an argument is not an exact float64 aligned C-contiguous
+   1-d ndarray of the kernel's size (or keywords are given, or their number differs) */
+static PyObject *kernel_call(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames)
+{
+    Kernel *self = (Kernel *)obj;
+    Py_ssize_t nargs = PyVectorcall_NARGS(nargsf), i;
+    D ptr[MG_MAX];
+    PyObject *outs[MG_MAX], *tuple;
+    double value;
+    if (kwnames != NULL || nargs != self->n_in) {
+        Py_RETURN_NONE;
+    }
+    for (i = 0; i < nargs; ++i) {
+        PyArrayObject *a = (PyArrayObject *)args[i];
+        if (Py_TYPE(args[i]) != &PyArray_Type || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != self->size[i]
+            || PyArray_DESCR(a) != f8 || !PyArray_CHKFLAGS(a, NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED)) {
+            Py_RETURN_NONE;
+        }
+        ptr[i] = (D)PyArray_DATA(a);
+    }
+    if (self->scalar) { /* one (1,) output, returned as a NumPy float64 */
+        ptr[nargs] = &value;
+        mg_invoke(self->fn, self->n_in + 1, ptr);
+        return PyArray_Scalar(&value, f8, NULL);
+    }
+    for (i = 0; i < self->n_out; ++i) {
+        Py_INCREF(f8); /* stolen by PyArray_NewFromDescr */
+        outs[i] = PyArray_NewFromDescr(&PyArray_Type, f8, self->nd[i], self->dims[i], NULL, NULL, 0, NULL);
+        if (outs[i] == NULL) {
+            while (i--) {
+                Py_DECREF(outs[i]);
+            }
+            return NULL;
+        }
+        ptr[nargs + i] = (D)PyArray_DATA((PyArrayObject *)outs[i]);
+    }
+    mg_invoke(self->fn, self->n_in + self->n_out, ptr);
+    if (self->n_out == 1) {
+        return outs[0];
+    }
+    tuple = PyTuple_New(self->n_out);
+    for (i = 0; i < self->n_out; ++i) {
+        if (tuple == NULL) {
+            Py_DECREF(outs[i]);
+        } else {
+            PyTuple_SET_ITEM(tuple, i, outs[i]);
+        }
+    }
+    return tuple;
+}
+
+static void kernel_dealloc(PyObject *obj)
+{
+    Py_XDECREF(((Kernel *)obj)->owner);
+    PyObject_Free(obj);
+}
+
+static PyTypeObject KernelType = {
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "_mgcall.Kernel",
+    .tp_basicsize = sizeof(Kernel),
+    .tp_dealloc = kernel_dealloc,
+    .tp_vectorcall_offset = offsetof(Kernel, vectorcall),
+    .tp_call = PyVectorcall_Call,
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_VECTORCALL,
+    .tp_doc = "A compiled kernel: f(*arrays) is its result, or None for arguments it does not take.",
+};
+
+static int mg_bad(const char *what)
+{
+    PyErr_SetString(PyExc_ValueError, what);
+    return -1;
+}
+
+static int mg_sizes(PyObject *tuple, npy_intp *out, Py_ssize_t max)
+{
+    Py_ssize_t i, n = PyTuple_GET_SIZE(tuple);
+    if (n > max) {
+        return mg_bad("kernel: too many entries");
+    }
+    for (i = 0; i < n; ++i) {
+        out[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(tuple, i));
+        if (out[i] < 0) {
+            return PyErr_Occurred() ? -1 : mg_bad("kernel: negative size");
+        }
+    }
+    return (int)n;
+}
+
+/* kernel(owner, address, sizes, shapes, scalar) */
+static PyObject *make_kernel(PyObject *module, PyObject *args)
+{
+    PyObject *owner, *sizes, *shapes;
+    unsigned long long address;
+    int scalar, i;
+    Kernel *k;
+    (void)module;
+    if (!PyArg_ParseTuple(args, "OKO!O!p", &owner, &address, &PyTuple_Type, &sizes, &PyTuple_Type, &shapes, &scalar)) {
+        return NULL;
+    }
+    if (address == 0 || PyTuple_GET_SIZE(shapes) < 1 || PyTuple_GET_SIZE(sizes) + PyTuple_GET_SIZE(shapes) > MG_MAX
+        || (scalar && PyTuple_GET_SIZE(shapes) != 1)) {
+        PyErr_SetString(PyExc_ValueError, "kernel: unsupported address, number of arguments or outputs");
+        return NULL;
+    }
+    k = PyObject_New(Kernel, &KernelType);
+    if (k == NULL) {
+        return NULL;
+    }
+    k->vectorcall = kernel_call;
+    k->fn = (mg_fn)(size_t)address;
+    Py_INCREF(owner);
+    k->owner = owner;
+    k->scalar = scalar;
+    k->n_out = (int)PyTuple_GET_SIZE(shapes);
+    k->n_in = mg_sizes(sizes, k->size, MG_MAX);
+    for (i = 0; k->n_in >= 0 && i < k->n_out; ++i) {
+        PyObject *shape = PyTuple_GET_ITEM(shapes, i);
+        k->nd[i] = PyTuple_Check(shape) ? mg_sizes(shape, k->dims[i], MG_DIMS) : mg_bad("kernel: shape not a tuple");
+        if (k->nd[i] < 0) {
+            k->n_in = -1;
+        }
+    }
+    if (k->n_in < 0) {
+        Py_DECREF(k);
+        return NULL;
+    }
+    return (PyObject *)k;
+}
+
+static PyMethodDef mg_methods[] = {
+    {"kernel", make_kernel, METH_VARARGS, "kernel(owner, address, sizes, shapes, scalar): a Kernel."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef mg_module = {
+    PyModuleDef_HEAD_INIT,
+    .m_name = "_mgcall",
+    .m_doc = "Single-state calls of modelgen's compiled kernels.",
+    .m_size = -1,
+    .m_methods = mg_methods,
+};
+
+PyMODINIT_FUNC PyInit__mgcall(void)
+{
+    import_array();
+    if (PyType_Ready(&KernelType) < 0) {
+        return NULL;
+    }
+    f8 = PyArray_DescrFromType(NPY_DOUBLE);
+    return PyModule_Create(&mg_module);
+}
+"""
+
+
+def extension_source() -> str:
+    """C source of the CPython extension ``_mgcall`` (the same for every model).
+
+    Returns
+    -------
+    str
+        The extension's C text.
+    """
+    cases = []
+    for k in range(1, MAX_ARGS + 1):
+        params = ", ".join(["D"] * k)
+        call = ", ".join(f"a[{i}]" for i in range(k))
+        cases.append(f"    case {k}: ((void (*)({params}))fn)({call}); break;")
+    return (
+        _EXT_HEAD.replace("MG_MAX_ARGS", str(MAX_ARGS))
+        .replace("MG_MAX_DIMS", str(MAX_DIMS))
+        .replace("MG_CASES", "\n".join(cases))
+    )
+
+
+def _ext_flags() -> tuple[str, ...]:
+    """Compiler flags of the extension (without include folders): CFLAGS in C11 (+ macOS linking)."""
+    flags = tuple("-std=c11" if f == "-std=c99" else f for f in CFLAGS)
+    return flags + (("-undefined", "dynamic_lookup") if sys.platform == "darwin" else ())
+
+
+def _ext_includes() -> list[str] | None:
+    """Folders of the Python and NumPy headers, or None when either is missing."""
+    py_inc = sysconfig.get_paths().get("include") or ""
+    np_inc = np.get_include()
+    if not (
+        os.path.isfile(os.path.join(py_inc, "Python.h"))
+        and os.path.isfile(os.path.join(np_inc, "numpy", "arrayobject.h"))
+    ):
+        return None
+    return [py_inc, np_inc]
+
+
+def extension_key() -> str:
+    """Key of the extension: a hash of its source, its flags, the Python ABI tag and NumPy's version.
+
+    Returns
+    -------
+    str
+        16 hexadecimal digits.
+    """
+    h = hashlib.sha256()
+    for part in (
+        extension_source(),
+        " ".join(_ext_flags() + LIBS),
+        sysconfig.get_config_var("EXT_SUFFIX") or sys.implementation.cache_tag or "",
+        f"numpy {np.__version__}",
+    ):
+        h.update(hashlib.sha256(part.encode()).digest())
+    return h.hexdigest()[:16]
+
+
+def extension_name() -> str:
+    """File name ``_mgcall.<key>.so`` of the extension (see :func:`extension_key`).
+
+    Returns
+    -------
+    str
+        The extension's file name.
+    """
+    return f"{EXTENSION}.{extension_key()}.so"
+
+
+def extension_disabled() -> bool:
+    """Whether ``$MODELGEN_NO_EXTENSION`` is set (and not ``0``): single-state calls use ctypes.
+
+    Returns
+    -------
+    bool
+        True when the extension must not be used.
+    """
+    return os.environ.get(NO_EXTENSION_ENV, "0") not in ("", "0")
 
 
 class CompilerNotFound(RuntimeError):
@@ -184,6 +464,41 @@ def compile_library(
     RuntimeError
         Compilation fails (the message has the compiler's output).
     """
+    sources = {"_mg_shim.c": shim_source(HEADER_BYTES)}
+    return _compile(name, [str(Path(folder) / f"{name}.c")], sources, target, compiler, flags)
+
+
+def compile_extension(target: Path, compiler: list[str] | None = None) -> list[str]:
+    """Compile the CPython extension (:func:`extension_source`) into ``target`` (atomically).
+
+    Parameters
+    ----------
+    target : Path
+        Path of the extension to write (its folder is created).
+    compiler : list of str or None, optional
+        Compiler command; None: :func:`find_compiler`.
+
+    Returns
+    -------
+    list of str
+        The command run.
+
+    Raises
+    ------
+    CompilerNotFound
+        No compiler is found or it cannot be run.
+    RuntimeError
+        The Python or NumPy headers are missing, or compilation fails.
+    """
+    includes = _ext_includes()
+    if includes is None:
+        raise RuntimeError(f"{EXTENSION}: the Python or NumPy C headers are missing")
+    flags = _ext_flags() + tuple(f"-I{d}" for d in includes)
+    return _compile(EXTENSION, [], {f"{EXTENSION}.c": extension_source()}, target, compiler, flags)
+
+
+def _compile(name: str, files: list[str], sources: dict, target: Path, compiler, flags) -> list[str]:
+    """Compile ``files`` and the texts ``sources`` (file name → C text) into ``target``: the one compile logic."""
     compiler = compiler or find_compiler()
     if compiler is None:
         raise CompilerNotFound(
@@ -193,10 +508,12 @@ def compile_library(
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"modelgen-{name}-") as tmp:
-        shim = Path(tmp) / "_mg_shim.c"
-        shim.write_text(shim_source(HEADER_BYTES))
+        paths = []
+        for file_name, text in sources.items():
+            (Path(tmp) / file_name).write_text(text)
+            paths.append(str(Path(tmp) / file_name))
         out = Path(tmp) / target.name
-        cmd = [*compiler, *flags, "-o", str(out), str(Path(folder) / f"{name}.c"), str(shim), *LIBS]
+        cmd = [*compiler, *flags, "-o", str(out), *files, *paths, *LIBS]
         try:
             res = subprocess.run(cmd, capture_output=True, text=True)
         except OSError as exc:
@@ -246,8 +563,74 @@ def locate_library(folder: Path, name: str, compile_missing: bool = True) -> Pat
     return target
 
 
+_EXTENSIONS: dict = {}  # path → the loaded extension module (each file is loaded once)
+
+
+def locate_extension(folder: Path, compile_missing: bool = True) -> Path | None:
+    """Path of the extension: package folder, then cache, else compiled into the cache where possible.
+
+    Parameters
+    ----------
+    folder : Path
+        The package folder.
+    compile_missing : bool, optional
+        Compile a missing extension into the cache (when a compiler and the headers are found).
+
+    Returns
+    -------
+    Path or None
+        The extension's path; None when it is disabled (``$MODELGEN_NO_EXTENSION``), missing and
+        not compiled, or its compilation failed.
+    """
+    if extension_disabled():
+        return None
+    ext = extension_name()
+    for candidate in (Path(folder) / ext, cache_dir() / ext):
+        if candidate.is_file():
+            return candidate
+    if not compile_missing or _ext_includes() is None:
+        return None
+    try:
+        compile_extension(cache_dir() / ext)
+    except (CompilerNotFound, RuntimeError, OSError):
+        return None
+    return cache_dir() / ext
+
+
+def load_extension(folder: Path):
+    """The extension module for a package in ``folder`` (see :func:`locate_extension`), or None.
+
+    Parameters
+    ----------
+    folder : Path
+        The package folder.
+
+    Returns
+    -------
+    module or None
+        The loaded extension; None where it is disabled, cannot be compiled or does not load
+        (another interpreter, another NumPy): single-state calls then go through ctypes.
+    """
+    path = locate_extension(folder)
+    if path is None:
+        return None
+    if str(path) not in _EXTENSIONS:
+        import importlib.machinery
+        import importlib.util
+
+        try:
+            loader = importlib.machinery.ExtensionFileLoader(EXTENSION, str(path))
+            spec = importlib.util.spec_from_file_location(EXTENSION, str(path), loader=loader)
+            module = importlib.util.module_from_spec(spec)
+            loader.exec_module(module)
+        except (ImportError, OSError):
+            module = None
+        _EXTENSIONS[str(path)] = module
+    return _EXTENSIONS[str(path)]
+
+
 class Library:
-    """The loaded kernels of one model: ``call(kernel, *arrays)`` and ``batch(kernel, n, ...)``.
+    """The loaded kernels of one model: ``kernel(...)``, ``single(...)`` and ``batch(...)``.
 
     Parameters
     ----------
@@ -264,6 +647,7 @@ class Library:
         self.path = Path(path) if path is not None else locate_library(folder, name)
         self.dll = ctypes.CDLL(str(self.path))  # batch calls release the GIL
         self._held = ctypes.PyDLL(str(self.path))  # single-state calls keep it (sub-µs kernels)
+        self.extension = load_extension(folder)  # None: single-state calls go through ctypes
         probe = self._held.mg_probe
         probe.argtypes, probe.restype = [ctypes.py_object], ctypes.c_size_t
         a = np.zeros(3)
@@ -273,6 +657,38 @@ class Library:
             t = getattr(self._held, f"mg_call{k}")
             t.argtypes, t.restype = [ctypes.c_void_p] + [ctypes.py_object] * k, None
             self._tramp[k] = t
+
+    def kernel(self, kernel: str, sizes: tuple, shapes: tuple, scalar: bool = False):
+        """``(fast, single, batch)`` of ``<name>_<kernel>``: the three calls a public function makes.
+
+        Parameters
+        ----------
+        kernel : str
+            The routine's name.
+        sizes : tuple of int
+            Size of each input (the parameter vector last).
+        shapes : tuple of tuple of int
+            Shape of each output.
+        scalar : bool, optional
+            The single output, of shape (1,), is returned as a NumPy float.
+
+        Returns
+        -------
+        tuple
+            ``fast(*inputs)``: the result (a tuple for several outputs), or None unless every
+            input is an exact float64 C-contiguous ndarray of its size; ``single`` and ``batch``
+            as :meth:`single` and :meth:`batch` (for :func:`evaluate`).
+        """
+        nargs = len(sizes) + len(shapes)
+        single, batch = self.single(kernel, nargs), self.batch(kernel, len(sizes), len(shapes))
+        address = ctypes.cast(getattr(self.dll, f"{self.name}_{kernel}"), ctypes.c_void_p).value
+        if self.extension is not None:
+            fast = self.extension.kernel(self, address, tuple(sizes), tuple(map(tuple, shapes)), scalar)
+        elif self.fast:
+            fast = _ctypes_fast(self._tramp[nargs], address, sizes, shapes, scalar)
+        else:
+            fast = _ctypes_fast(single, None, sizes, shapes, scalar)
+        return fast, single, batch
 
     def single(self, kernel: str, nargs: int):
         """``f(*arrays)`` calling ``<name>_<kernel>`` on contiguous float64 arrays (inputs, then output).
@@ -335,6 +751,28 @@ class Library:
 
 
 _F8 = np.dtype(np.float64)
+
+
+def _ctypes_fast(call, address, sizes, shapes, scalar):
+    """The ctypes ``fast`` call of :meth:`Library.kernel` (where the extension is not loaded).
+
+    Written for the kernel's arity and sizes (as :func:`collections.namedtuple` writes its
+    class), so its checks cost what the same lines in the public function would; it calls
+    ``call(address, *arrays)`` (a trampoline) or, when ``address`` is None, ``call(*arrays)``.
+    """
+    args = ", ".join(f"a{i}" for i in range(len(sizes)))
+    cond = " and ".join(
+        f"type(a{i}) is nd and a{i}.shape == ({n},) and a{i}.dtype is f8 and a{i}.flags.c_contiguous"
+        for i, n in enumerate(sizes)
+    )
+    outs = ", ".join(f"o{k}" for k in range(len(shapes)))
+    head = ("address, " if address is not None else "") + (args + ", " if args else "")
+    lines = [f"def fast({args}):", f"    if {cond or 'True'}:"]
+    lines += [f"        o{k} = empty({tuple(shape)!r})" for k, shape in enumerate(shapes)]
+    lines += [f"        call({head}{outs})", f"        return {'o0[0]' if scalar else outs}", "    return None"]
+    scope = {"nd": np.ndarray, "f8": _F8, "empty": np.empty, "call": call, "address": address}
+    exec("\n".join(lines), scope)  # the text above is written from ints only
+    return scope["fast"]
 
 
 def evaluate(single, batch, shapes, args, check):

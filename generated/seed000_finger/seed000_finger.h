@@ -1158,6 +1158,105 @@ void seed000_finger_Yg_drive_batch(size_t n, const double *q, size_t q_step, con
 void seed000_finger_theta_g_drive(const double *p, double *out);
 void seed000_finger_theta_g_drive_batch(size_t n, const double *p, size_t p_step, double *out);
 
+/* seed000_finger_tau_derivatives: partial derivatives of the inverse dynamics.
+ *   Partial derivatives of the inverse dynamics ``tau`` (no friction): row i, column j is d tau_i / d q_j (Pinocchio's computeRNEADerivatives); d tau / d qdd is ``M``. q: joint positions (..., NQ) [rad or m]; qd, qdd its rates (..., n).
+ *   in  q: 4 doubles [rad or m]
+ *   in  qd: 4 doubles [rad/s or m/s]
+ *   in  qdd: 4 doubles [rad/s² or m/s²]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 4x4 row-major (16 doubles) [Partial derivative d tau / d q [N·m/rad or N/m]]
+ *   out out1: 4x4 row-major (16 doubles) [Partial derivative d tau / d qd [N·m·s/rad or N·s/m]]
+ *   874 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_tau_derivatives(const double *q, const double *qd, const double *qdd, const double *p, double *out0, double *out1);
+void seed000_finger_tau_derivatives_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdd, size_t qdd_step, const double *p, size_t p_step, double *out0, double *out1);
+
+/* seed000_finger_forward_dynamics_derivatives: partial derivatives of the friction-free forward dynamics.
+ *   Partial derivatives of the friction-free forward dynamics ``forward_dynamics_nofriction``, qdd = M^-1 (tau - C qd - G): row i, column j is d qdd_i / d q_j (Pinocchio's computeABADerivatives). With viscous friction (``viscous_friction_matrix`` B), evaluate at tau - B @ qd and subtract dqdd_dtau @ B from dqdd_dqd. q: joint positions (..., NQ) [rad or m]; qd its rates; tau: joint torques (..., n) [N·m or N].
+ *   in  q: 4 doubles [rad or m]
+ *   in  qd: 4 doubles [rad/s or m/s]
+ *   in  tau: 4 doubles [tau: joint torques (..., n) [N·m or N]]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 4x4 row-major (16 doubles) [Partial derivative d qdd / d q [1/s²]]
+ *   out out1: 4x4 row-major (16 doubles) [Partial derivative d qdd / d qd [1/s]]
+ *   out out2: 4x4 row-major (16 doubles) [Partial derivative d qdd / d tau = M^-1 [1/(kg·m²) or 1/kg]]
+ *   1275 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_forward_dynamics_derivatives(const double *q, const double *qd, const double *tau, const double *p, double *out0, double *out1, double *out2);
+void seed000_finger_forward_dynamics_derivatives_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out0, double *out1, double *out2);
+
+/* seed000_finger_viscous_friction_matrix: viscous friction matrix.
+ *   Viscous friction matrix B = d friction / d qd (Coulomb part left out: not smooth), (..., n, n) [N·m·s/rad or N·s/m]: the smooth model qdd = M^-1 (tau - C qd - G - B qd) has the derivatives of ``forward_dynamics_derivatives`` at tau - B @ qd, with dqdd_dqd - dqdd_dtau @ B.
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out: 4x4 row-major (16 doubles)
+ *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_viscous_friction_matrix(const double *p, double *out);
+void seed000_finger_viscous_friction_matrix_batch(size_t n, const double *p, size_t p_step, double *out);
+
+/* seed000_finger_tau_derivatives_reduced: partial derivatives of the inverse dynamics.
+ *   Partial derivatives of the inverse dynamics ``tau_reduced`` (no friction): row i, column j is d tau_i / d q_j (Pinocchio's computeRNEADerivatives); d tau / d qdd is ``M_reduced``. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd, qdd its rates (..., n).
+ *   in  q: 3 doubles [rad or m]
+ *   in  qd: 3 doubles [rad/s or m/s]
+ *   in  qdd: 3 doubles [rad/s² or m/s²]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 3x3 row-major (9 doubles) [Partial derivative d tau / d q [N·m/rad or N/m]]
+ *   out out1: 3x3 row-major (9 doubles) [Partial derivative d tau / d qd [N·m·s/rad or N·s/m]]
+ *   787 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_tau_derivatives_reduced(const double *q, const double *qd, const double *qdd, const double *p, double *out0, double *out1);
+void seed000_finger_tau_derivatives_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdd, size_t qdd_step, const double *p, size_t p_step, double *out0, double *out1);
+
+/* seed000_finger_forward_dynamics_derivatives_reduced: partial derivatives of the friction-free forward dynamics.
+ *   Partial derivatives of the friction-free forward dynamics ``forward_dynamics_nofriction_reduced``, qdd = M^-1 (tau - C qd - G): row i, column j is d qdd_i / d q_j (Pinocchio's computeABADerivatives). With viscous friction (``viscous_friction_matrix_reduced`` B), evaluate at tau - B @ qd and subtract dqdd_dtau @ B from dqdd_dqd. q: independent joint positions (..., NQ_REDUCED) [rad or m]; qd its rates; tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N].
+ *   in  q: 3 doubles [rad or m]
+ *   in  qd: 3 doubles [rad/s or m/s]
+ *   in  tau: 3 doubles [tau: generalized forces on the independent joints, T.T @ tau_joint (..., n) [N·m or N]]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 3x3 row-major (9 doubles) [Partial derivative d qdd / d q [1/s²]]
+ *   out out1: 3x3 row-major (9 doubles) [Partial derivative d qdd / d qd [1/s]]
+ *   out out2: 3x3 row-major (9 doubles) [Partial derivative d qdd / d tau = M^-1 [1/(kg·m²) or 1/kg]]
+ *   1062 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_forward_dynamics_derivatives_reduced(const double *q, const double *qd, const double *tau, const double *p, double *out0, double *out1, double *out2);
+void seed000_finger_forward_dynamics_derivatives_reduced_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out0, double *out1, double *out2);
+
+/* seed000_finger_viscous_friction_matrix_reduced: viscous friction matrix.
+ *   Viscous friction matrix B = d friction_reduced / d qd (Coulomb part left out: not smooth), (..., n, n) [N·m·s/rad or N·s/m]: the smooth model qdd = M^-1 (tau - C qd - G - B qd) has the derivatives of ``forward_dynamics_derivatives_reduced`` at tau - B @ qd, with dqdd_dqd - dqdd_dtau @ B.
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out: 3x3 row-major (9 doubles)
+ *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_viscous_friction_matrix_reduced(const double *p, double *out);
+void seed000_finger_viscous_friction_matrix_reduced_batch(size_t n, const double *p, size_t p_step, double *out);
+
+/* seed000_finger_tau_derivatives_drive: partial derivatives of the inverse dynamics.
+ *   Partial derivatives of the inverse dynamics ``tau_drive`` (no friction): row i, column j is d tau_i / d q_j (Pinocchio's computeRNEADerivatives); d tau / d qdd is ``M_drive``. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd, qdd its rates (..., n).
+ *   in  q: 3 doubles [rad or m]
+ *   in  qd: 3 doubles [rad/s or m/s]
+ *   in  qdd: 3 doubles [rad/s² or m/s²]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 3x3 row-major (9 doubles) [Partial derivative d tau / d q [N·m/rad]]
+ *   out out1: 3x3 row-major (9 doubles) [Partial derivative d tau / d qd [N·m·s/rad or N·s/m]]
+ *   1065 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_tau_derivatives_drive(const double *q, const double *qd, const double *qdd, const double *p, double *out0, double *out1);
+void seed000_finger_tau_derivatives_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *qdd, size_t qdd_step, const double *p, size_t p_step, double *out0, double *out1);
+
+/* seed000_finger_forward_dynamics_derivatives_drive: partial derivatives of the friction-free forward dynamics.
+ *   Partial derivatives of the friction-free forward dynamics ``forward_dynamics_nofriction_drive``, qdd = M^-1 (tau - C qd - G): row i, column j is d qdd_i / d q_j (Pinocchio's computeABADerivatives). With viscous friction (``viscous_friction_matrix_drive`` B), evaluate at tau - B @ qd and subtract dqdd_dtau @ B from dqdd_dqd. q: motor positions theta = ACTUATION @ q_ind (..., NQ_DRIVE) [rad]; qd its rates; tau: motor torques (..., n) [N·m].
+ *   in  q: 3 doubles [rad or m]
+ *   in  qd: 3 doubles [rad/s or m/s]
+ *   in  tau: 3 doubles [tau: motor torques (..., n) [N·m]]
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out0: 3x3 row-major (9 doubles) [Partial derivative d qdd / d q [1/s²]]
+ *   out out1: 3x3 row-major (9 doubles) [Partial derivative d qdd / d qd [1/s]]
+ *   out out2: 3x3 row-major (9 doubles) [Partial derivative d qdd / d tau = M^-1 [1/(kg·m²) or 1/kg]]
+ *   1444 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_forward_dynamics_derivatives_drive(const double *q, const double *qd, const double *tau, const double *p, double *out0, double *out1, double *out2);
+void seed000_finger_forward_dynamics_derivatives_drive_batch(size_t n, const double *q, size_t q_step, const double *qd, size_t qd_step, const double *tau, size_t tau_step, const double *p, size_t p_step, double *out0, double *out1, double *out2);
+
+/* seed000_finger_viscous_friction_matrix_drive: viscous friction matrix.
+ *   Viscous friction matrix B = d friction_drive / d qd (Coulomb part left out: not smooth), (..., n, n) [N·m·s/rad or N·s/m]: the smooth model qdd = M^-1 (tau - C qd - G - B qd) has the derivatives of ``forward_dynamics_derivatives_drive`` at tau - B @ qd, with dqdd_dqd - dqdd_dtau @ B.
+ *   in  p: 10 doubles [parameters, see PARAM_NAMES]
+ *   out out: 3x3 row-major (9 doubles)
+ *   0 operations. Batch form: n states, input j of state i at in_j + i*in_j_step (step 0: shared), output at out + i*size. */
+void seed000_finger_viscous_friction_matrix_drive(const double *p, double *out);
+void seed000_finger_viscous_friction_matrix_drive_batch(size_t n, const double *p, size_t p_step, double *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -3,7 +3,8 @@
 For each kernel the error is max|ours − ref| / max(max|ref|, 1e-6) over all sampled states (a
 relative error on the kernel's own scale). Reduced and drive-space kernels are checked through the chain
 rule against the full reference: M_x = Tᵀ M(Tx + c) T, C_x = Tᵀ C(q, T ẋ) T, G_x = Tᵀ G,
-τ_x = Tᵀ τ, J_x = J T. T and c are the reference's own (from the URDF's <mimic> tags and the
+τ_x = Tᵀ τ, J_x = J T, ∂τ_x/∂x = Tᵀ ∂τ/∂q T (derivative_pairs). T and c are the reference's own (from
+the URDF's <mimic> tags and the
 spec's couplings, not the package's REDUCTION_MAP), and so is the actuation map A (T_drive = T A⁻¹):
 a wrong coupling shows as errors of the reduced and drive kernels, and the entries ``REDUCTION_MAP``
 (max |T_pkg − T| + max |c_pkg − c|, inf when the coordinates differ) and ``ACTUATION`` compare the
@@ -199,6 +200,105 @@ def extra_pairs(pkg, ref: Reference, s: str, T, c, x, xd, p, frames) -> dict:
     return pairs
 
 
+def _viscous_matrix(pkg, s: str, T, xd, p) -> np.ndarray:
+    """B = d friction_x / d xd of the package's own friction kernel (like the forward-dynamics reference).
+
+    Central differences with a step that keeps the sign of every joint rate T xd (and of xd, the
+    motor rates in drive space), so the Coulomb part cancels and the linear viscous part is exact.
+    """
+    fr = getattr(pkg, f"friction{s}")
+    m = len(xd)
+    floor = min(np.min(np.abs(T @ xd), initial=np.inf), np.min(np.abs(xd), initial=np.inf))
+    t = 0.25 * floor / max(np.max(np.abs(T), initial=1.0), 1.0)
+    E = np.eye(m) * t
+    return np.column_stack([(fr(xd + E[j], p) - fr(xd - E[j], p)) / (2 * t) for j in range(m)])
+
+
+def derivative_pairs(pkg, ref: Reference, s: str, T, c, x, xd, xdd, p) -> dict:
+    """(ours, reference) for tau_derivatives, forward_dynamics_derivatives and the viscous model.
+
+    Joint set: Pinocchio's computeRNEADerivatives (∂τ/∂q, ∂τ/∂v) and computeABADerivatives (∂q̈/∂q,
+    ∂q̈/∂v, M⁻¹), in our joint order. Other sets through the chain rule: ∂τ_x/∂x = Tᵀ ∂τ/∂q T (and ẋ), and
+    ∂ẍ/∂x = −M_x⁻¹ Tᵀ ∂τ/∂q T, ∂ẍ/∂ẋ = −M_x⁻¹ (Tᵀ ∂τ/∂v T + B), ∂ẍ/∂τ = M_x⁻¹ with ∂τ taken by
+    computeRNEADerivatives at q̈ = T ẍ, ẍ the forward dynamics. Where the package has
+    ``viscous_friction_matrix{s}`` (B), the smooth model ẍ = M_x⁻¹ (τ_x − Tᵀ nle − B ẋ) is checked too,
+    ours composed as its docstring says (at τ − B ẋ, ∂ẍ/∂ẋ − M⁻¹ B), the reference with B from central
+    differences of the package's ``friction{s}`` (entry ``viscous_friction_matrix{s}``). Entries are
+    named ``tau_derivatives{s}:dtau_dq``, ``forward_dynamics_derivatives{s}+viscous:dqdd_dqd`` etc.
+
+    Parameters
+    ----------
+    pkg : module
+        The generated package.
+    ref : Reference
+        The Pinocchio reference.
+    s : str
+        Suffix of the coordinate set: "", "_reduced" or "_drive".
+    T : numpy.ndarray
+        Shape (n, m): q = T x + c.
+    c : numpy.ndarray
+        Shape (n,): the offset of the map (rad or m).
+    x : numpy.ndarray
+        Shape (m,): coordinates of the set.
+    xd : numpy.ndarray
+        Shape (m,): their velocities.
+    xdd : numpy.ndarray
+        Shape (m,): their accelerations.
+    p : numpy.ndarray
+        Parameter vector of the package.
+
+    Returns
+    -------
+    dict
+        Entry name → ``(ours, reference)``.
+    """
+    m = ref.model
+    d = m.createData()
+    P = ref.perm
+    nv = m.nv
+
+    def rnea_d(q, v, a):
+        out = pin.computeRNEADerivatives(m, d, ref.q_pin(q), ref.v_pin(v), ref.v_pin(a))
+        return [T.T @ np.array(A).reshape(nv, nv)[np.ix_(P, P)] @ T for A in out[:2]]
+
+    q = T @ x + c
+    pairs = {}
+    ours = getattr(pkg, f"tau_derivatives{s}")(x, xd, xdd, p)
+    for k, o, r in zip(("dtau_dq", "dtau_dqd"), ours, rnea_d(q, T @ xd, T @ xdd)):
+        pairs[f"tau_derivatives{s}:{k}"] = (o, r)
+    tau = np.random.default_rng(len(x) + 1).normal(size=len(x))
+    Mx = T.T @ _crba(ref, d, ref.q_pin(q)) @ T
+    nle = np.array(pin.nonLinearEffects(m, d, ref.q_pin(q), ref.v_pin(T @ xd))).reshape(nv)[P]
+    names = ("dqdd_dq", "dqdd_dqd", "dqdd_dtau")
+    fn = getattr(pkg, f"forward_dynamics_derivatives{s}")
+    for v in ("", "+viscous"):
+        if v and not hasattr(pkg, f"viscous_friction_matrix{s}"):
+            continue
+        if v:  # the smooth viscous model through the identity of its docstring, against the package's friction
+            B_pkg = getattr(pkg, f"viscous_friction_matrix{s}")(p)
+            B = _viscous_matrix(pkg, s, T, xd, p)
+            pairs[f"viscous_friction_matrix{s}"] = (B_pkg, B)
+            dq_, dv_, mi_ = fn(x, xd, tau - B_pkg @ xd, p)
+            ours = (dq_, dv_ - mi_ @ B_pkg, mi_)
+        else:
+            B = np.zeros((len(x), len(x)))
+            ours = fn(x, xd, tau, p)
+        if s == "" and not v:
+            out = pin.computeABADerivatives(m, d, ref.q_pin(x), ref.v_pin(xd), ref.v_pin(tau))
+            Minv = np.array(out[2]).reshape(nv, nv)
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+            refs = [np.array(A).reshape(nv, nv) for A in out[:2]] + [Minv]
+            refs = [A[np.ix_(P, P)] for A in refs]
+        else:
+            acc = np.linalg.solve(Mx, tau - T.T @ nle - B @ xd)
+            dq, dv = rnea_d(q, T @ xd, T @ acc)
+            Mi = np.linalg.inv(Mx)
+            refs = [-Mi @ dq, -Mi @ (dv + B), Mi]
+        for k, o, r in zip(names, ours, refs):
+            pairs[f"forward_dynamics_derivatives{s}{v}:{k}"] = (o, r)
+    return pairs
+
+
 def _potential_offset(ref: Reference) -> float:
     """Pinocchio's potential is taken in the URDF root frame; ours in the spec's base frame.
     With the base at (R, t) in the root, P_pin = P_ours − Σ m g_rootᵀ t over the moving bodies."""
@@ -270,6 +370,8 @@ def verify_package(pkg, spec: RobotSpec, n_states: int = 8, seed: int = 0, param
                 pairs[f"jacobian{s}:{f}"] = (getattr(pkg, f"jacobian{s}")(x, p, frame=f), r[f"jacobian:{f}"] @ T)
             if hasattr(pkg, f"forward_dynamics{s}"):
                 pairs.update(extra_pairs(pkg, ref, s, T, c, x, xd, p, frames))
+            if hasattr(pkg, f"tau_derivatives{s}"):
+                pairs.update(derivative_pairs(pkg, ref, s, T, c, x, xd, xdd, p))
             for k, (ours, theirs, *scale) in pairs.items():  # an optional third entry: the scale of the terms
                 errs.setdefault(k, []).append(
                     (np.max(np.abs(ours - theirs), initial=0.0), max([np.max(np.abs(theirs), initial=0.0)] + scale))

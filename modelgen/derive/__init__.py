@@ -17,7 +17,7 @@ from modelgen.algorithms.kinematics import frame_jacobian, link_placements, worl
 from modelgen.algorithms.lagrangian import coriolis_matrix, gravity_vector
 from modelgen.algorithms.mass_matrix import mass_matrix
 from modelgen.derive.context import DerivationContext
-from modelgen.derive.families import dynamics, elastic, extra_kernels, parameter_tables, regressors
+from modelgen.derive.families import derivatives, dynamics, elastic, extra_kernels, parameter_tables, regressors
 from modelgen.ir import Routine
 from modelgen.model.coordinates import CoordinateSet, coordinate_sets
 from modelgen.model.resolve import build_model
@@ -25,7 +25,14 @@ from modelgen.model.tree import Tree
 from modelgen.spec.names import kernel_stem
 from modelgen.spec.types import RobotSpec
 
-FAMILIES = [dynamics.emit, parameter_tables.emit, extra_kernels.emit, elastic.emit, regressors.emit]
+FAMILIES = [
+    dynamics.emit,
+    parameter_tables.emit,
+    extra_kernels.emit,
+    elastic.emit,
+    regressors.emit,
+    derivatives.emit,
+]
 
 
 @dataclass
