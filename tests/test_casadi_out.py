@@ -217,3 +217,19 @@ def test_readme_mpc_example_runs(out):
         x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     np.testing.assert_allclose(x, scope["goal"], atol=1e-6)
     np.testing.assert_allclose(x, sol.value(X[:, N]), atol=1e-9)
+
+
+def test_kernel_names_casadi_refuses_get_a_valid_function_name():
+    """Frames like ``iris__base_link`` (example-robot-data's drones) give kernels CasADi would refuse."""
+    import casadi
+
+    from modelgen.codegen.casadi_writer import function_name
+
+    assert [function_name(k) for k in ("M", "fk_iris__base_link", "fk_x_", "jac")] == [
+        "M",
+        "fk_iris_base_link",
+        "fk_x",
+        "k_jac",
+    ]
+    for k in ("fk_iris__base_link", "fk_x_", "jac"):
+        casadi.Function(function_name(k), [casadi.SX.sym("x")], [casadi.SX.sym("x") * 2])  # accepted

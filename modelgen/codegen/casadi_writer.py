@@ -14,6 +14,8 @@ CasADi is imported inside the functions only: :mod:`modelgen.codegen` stays impo
 
 from __future__ import annotations
 
+import re
+
 from modelgen.ir import Routine
 
 SUFFIX = ".casadi"
@@ -66,6 +68,29 @@ def file_name(r: Routine) -> str:
     return r.name + SUFFIX
 
 
+def function_name(kernel: str) -> str:
+    """The CasADi name of a kernel's Function: the kernel name, made valid where CasADi refuses it.
+
+    CasADi names start with a letter and have no ``__``, no trailing ``_`` and are not ``null``,
+    ``jac`` or ``hess``; a kernel such as ``fk_iris__base_link`` (frame ``iris__base_link``)
+    becomes ``fk_iris_base_link``. The file name keeps the kernel name.
+
+    Parameters
+    ----------
+    kernel : str
+        The routine's name.
+
+    Returns
+    -------
+    str
+        A name CasADi accepts.
+    """
+    name = re.sub(r"_+", "_", kernel).strip("_")
+    if not name or not name[0].isalpha() or name in ("null", "jac", "hess"):
+        name = f"k_{name}"
+    return name
+
+
 def output_names(r: Routine) -> list[str]:
     """Names of the CasADi function's outputs: the routine's, ``_out`` appended where an input has it.
 
@@ -94,7 +119,7 @@ def routine_function(r: Routine):
     Returns
     -------
     casadi.Function
-        An SX function named ``r.name``, inputs ``r.inputs`` (column vectors of their size),
+        An SX function named :func:`function_name` of ``r.name``, inputs ``r.inputs`` (column vectors of their size),
         outputs ``r.outputs`` (n×1 or rows×cols, unwritten entries structural zeros).
 
     Raises
@@ -124,7 +149,7 @@ def routine_function(r: Routine):
         else:
             raise NotImplementedError(f"routine {r.name}: no CasADi equivalent of op {ins.op!r}")
     outs = [_result(ca, out.shape, entries) for out, entries in zip(r.outputs, written)]
-    return ca.Function(r.name, syms, outs, [a.name for a in r.inputs], output_names(r))
+    return ca.Function(function_name(r.name), syms, outs, [a.name for a in r.inputs], output_names(r))
 
 
 def _result(ca, shape: tuple[int, ...], entries: dict):

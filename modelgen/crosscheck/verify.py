@@ -250,7 +250,8 @@ def derivative_pairs(pkg, ref: Reference, s: str, T, c, x, xd, xdd, p) -> dict:
     Returns
     -------
     dict
-        Entry name → ``(ours, reference)``.
+        Entry name → ``(ours, reference)``, or ``(ours, reference, scale)`` for ∂ẍ/∂x and ∂ẍ/∂ẋ
+        (the scale of the terms M⁻¹ and ∂τ they are formed from).
     """
     m = ref.model
     d = m.createData()
@@ -294,8 +295,16 @@ def derivative_pairs(pkg, ref: Reference, s: str, T, c, x, xd, xdd, p) -> dict:
             dq, dv = rnea_d(q, T @ xd, T @ acc)
             Mi = np.linalg.inv(Mx)
             refs = [-Mi @ dq, -Mi @ (dv + B), Mi]
+        # ∂ẍ/∂x and ∂ẍ/∂ẋ are M⁻¹ times τ-derivative terms D (refs = −M⁻¹ D). D is summed from terms
+        # of size |M| |ẋ| (∂/∂ẋ) and |M| (|ẍ| + |ẋ|²) + |∂τ/∂x| (∂/∂x), and entries that cancel (zero by
+        # structure, e.g. ∂ẍ/∂ẋ of one joint) are exact only to that: compared on max|M⁻¹| times it
+        acc = np.linalg.solve(Mx, tau - T.T @ nle - B @ xd)
+        m_inv, m_max = float(np.max(np.abs(refs[2]))), float(np.max(np.abs(Mx)))
+        v_max, a_max = float(np.max(np.abs(xd), initial=0.0)), float(np.max(np.abs(acc), initial=0.0))
+        terms = {"dqdd_dq": m_max * (a_max + v_max**2), "dqdd_dqd": m_max * v_max + float(np.max(np.abs(B)))}
         for k, o, r in zip(names, ours, refs):
-            pairs[f"forward_dynamics_derivatives{s}{v}:{k}"] = (o, r)
+            scale = [m_inv * max(terms[k], float(np.max(np.abs(Mx @ r))))] if k in terms else []
+            pairs[f"forward_dynamics_derivatives{s}{v}:{k}"] = (o, r, *scale)
     return pairs
 
 
