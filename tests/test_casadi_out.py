@@ -231,5 +231,6 @@ def test_kernel_names_casadi_refuses_get_a_valid_function_name():
         "fk_x",
         "k_jac",
     ]
+    x = casadi.SX.sym("x")
     for k in ("fk_iris__base_link", "fk_x_", "jac"):
-        casadi.Function(function_name(k), [casadi.SX.sym("x")], [casadi.SX.sym("x") * 2])  # accepted
+        assert casadi.Function(function_name(k), [x], [2 * x]).name() == function_name(k)  # accepted
