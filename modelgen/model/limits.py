@@ -1,5 +1,5 @@
-"""Joint limits per coordinate set: package constants ``Q_MIN``, ``Q_MAX``, ``QD_MAX``, ``TAU_MAX``
-(and their ``_REDUCED``/``_DRIVE`` forms) and the manifest's ``limits`` entry.
+"""Joint limits per coordinate set (the package constants ``Q_MIN``, ``Q_MAX``, ``QD_MAX``, ``TAU_MAX``,
+written by modelgen.codegen.python_api, and their ``_REDUCED``/``_DRIVE`` forms) and the manifest's ``limits`` entry.
 
 - joint set (q, JOINT_NAMES): each moving joint's own :class:`~modelgen.model.types.Limits`
   (URDF ``<limit>`` or the hand-written ``limits:`` key), ±inf where none is given.
@@ -25,7 +25,6 @@ from modelgen.model.tree import Tree
 from modelgen.model.types import Limits
 
 KEYS = ("q_min", "q_max", "qd_max", "tau_max")
-CONSTANT = {"q_min": "Q_MIN", "q_max": "Q_MAX", "qd_max": "QD_MAX", "tau_max": "TAU_MAX"}
 
 
 def _rows(limits: list[Limits]) -> dict[str, np.ndarray]:
@@ -117,36 +116,6 @@ def set_limits(tree: Tree, cs: CoordinateSet) -> dict[str, np.ndarray]:
             k = independent.index(name)
             rows.append(Limits(*(float(ind[key][k]) for key in KEYS)))
     return _rows(rows)
-
-
-def _array(values: np.ndarray) -> str:
-    """Python source of a float array, ±inf as ``_np.inf``."""
-    items = ["_np.inf" if v == math.inf else "-_np.inf" if v == -math.inf else repr(float(v)) for v in values]
-    return f"_np.array([{', '.join(items)}])"
-
-
-def package_constants(tree: Tree, coordinates: list[CoordinateSet]) -> list[str]:
-    """Write the limit constants of a package.
-
-    Parameters
-    ----------
-    tree : Tree
-        The model's tree.
-    coordinates : list of CoordinateSet
-        The model's coordinate sets.
-
-    Returns
-    -------
-    list of str
-        Lines of ``__init__.py``: the read-only limit arrays of every coordinate set.
-    """
-    lines = ["# Limits, one entry per coordinate (rad or m, rad/s or m/s, N·m or N; ±inf: none given)."]
-    for cs in coordinates:
-        suffix = cs.suffix.upper()
-        for key, arr in set_limits(tree, cs).items():
-            name = CONSTANT[key] + suffix
-            lines += [f"{name} = {_array(arr)}", f"{name}.flags.writeable = False"]
-    return lines
 
 
 def manifest_entry(tree: Tree, coordinates: list[CoordinateSet]) -> dict:
